@@ -136,18 +136,15 @@ pub const ID_PERCEIVED_OBJECT: u8 = 5;
 
 /// Decodes one open type's contents strictly: the container must use all of its bytes.
 fn open_type<T: rasn::Decode>(data: &[u8], outer: impl Fn() -> String) -> Result<T, DecodeError> {
-    let (value, rest) = rasn::uper::decode_with_remainder::<T>(data)
+    let (value, rest) = crate::uper::decode_with_remainder::<T>(data)
         .map_err(|e| DecodeError::from_rasn(MessageType::CpmV2, &outer(), &e))?;
-    if rest.is_empty() {
+    if rest == 0 {
         Ok(value)
     } else {
         Err(DecodeError::Malformed {
             message: MessageType::CpmV2,
             field: outer(),
-            detail: format!(
-                "{} byte(s) of the open type are left after the container",
-                rest.len()
-            ),
+            detail: format!("{rest} byte(s) of the open type are left after the container"),
         })
     }
 }

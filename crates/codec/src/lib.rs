@@ -5,6 +5,8 @@
 //!   dispatched on the ItsPduHeader, with typed [`DecodeError`]s.
 //! - [`json`]: the stable JSON form of every message (ITU-T X.697 JER field names), which
 //!   round-trips to the same bytes.
+//! - [`uper`]: the UPER decoder behind [`decode`] (a fast one of ours, rasn's when it is not
+//!   sure).
 //! - [`view`]: the message in SI units with explicit names, "unavailable" values as `None`.
 
 pub mod asn1;
@@ -15,6 +17,7 @@ mod integer_range;
 pub mod json;
 pub mod link;
 pub mod message;
+pub mod uper;
 pub mod view;
 
 pub use error::{DecodeError, EncodeError, MessageType};

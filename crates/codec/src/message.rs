@@ -106,8 +106,7 @@ pub fn decode_prefix(
 
 /// UPER-decodes a `T` at the start of `bytes`; returns it and the number of bytes left over.
 fn uper<T: rasn::Decode>(message: MessageType, bytes: &[u8]) -> Result<(T, usize), DecodeError> {
-    rasn::uper::decode_with_remainder::<T>(bytes)
-        .map(|(value, rest)| (value, rest.len()))
+    crate::uper::decode_with_remainder::<T>(bytes)
         .map_err(|e| DecodeError::from_rasn(message, "", &e))
 }
 

@@ -1,10 +1,13 @@
 //! Property tests: random valid messages of each type survive encode -> decode and
 //! encode -> JSON -> decode unchanged, and any bit-flipped fixture that still decodes
-//! re-encodes canonically.
+//! re-encodes canonically. The fast UPER decoder decides every random message, and every
+//! flipped one exactly as rasn does.
 //!
 //! Random messages start from our asn1tools fixtures (so every optional container is in play)
 //! and draw the fields the gateway relies on across their whole ranges, drop optional parts at
 //! random, and reorder and resize the lists.
+
+mod common;
 
 use std::path::PathBuf;
 
@@ -25,6 +28,7 @@ fn assert_round_trips(message: &ItsMessage) -> Result<(), TestCaseError> {
     let bytes = encode(message).map_err(|e| TestCaseError::fail(e.to_string()))?;
     let decoded = decode(&bytes).map_err(|e| TestCaseError::fail(e.to_string()))?;
     prop_assert_eq!(&decoded, message);
+    prop_assert!(common::fast_agrees(&bytes), "left to rasn");
     let text = json::to_string(message).map_err(|e| TestCaseError::fail(e.to_string()))?;
     let from_json = json::from_str(&text).map_err(|e| TestCaseError::fail(e.to_string()))?;
     prop_assert_eq!(&from_json, message);
@@ -240,6 +244,7 @@ proptest! {
             let bit = 48 + flip % (bytes.len() * 8 - 48);
             bytes[bit / 8] ^= 0x80 >> (bit % 8);
         }
+        common::fast_agrees(&bytes);
         if let Ok(message) = decode(&bytes) {
             assert_round_trips(&message)?;
         }
