@@ -135,7 +135,10 @@ pub const ID_PERCEPTION_REGION: u8 = 4;
 pub const ID_PERCEIVED_OBJECT: u8 = 5;
 
 /// Decodes one open type's contents strictly: the container must use all of its bytes.
-fn open_type<T: rasn::Decode>(data: &[u8], outer: impl Fn() -> String) -> Result<T, DecodeError> {
+fn open_type<T: rasn::Decode + PartialEq + std::fmt::Debug>(
+    data: &[u8],
+    outer: impl Fn() -> String,
+) -> Result<T, DecodeError> {
     let (value, rest) = crate::uper::decode_with_remainder::<T>(data)
         .map_err(|e| DecodeError::from_rasn(MessageType::CpmV2, &outer(), &e))?;
     if rest == 0 {

@@ -105,7 +105,10 @@ pub fn decode_prefix(
 }
 
 /// UPER-decodes a `T` at the start of `bytes`; returns it and the number of bytes left over.
-fn uper<T: rasn::Decode>(message: MessageType, bytes: &[u8]) -> Result<(T, usize), DecodeError> {
+fn uper<T: rasn::Decode + PartialEq + std::fmt::Debug>(
+    message: MessageType,
+    bytes: &[u8],
+) -> Result<(T, usize), DecodeError> {
     crate::uper::decode_with_remainder::<T>(bytes)
         .map_err(|e| DecodeError::from_rasn(message, "", &e))
 }

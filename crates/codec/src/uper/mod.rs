@@ -20,10 +20,40 @@ use decoder::FastDecoder;
 /// the number of whole octets left over. Same results and errors as
 /// `rasn::uper::decode_with_remainder`: the fast decoder's answer is taken only when it
 /// succeeds, and every failure is decided (and described) by rasn.
-pub fn decode_with_remainder<T: Decode>(bytes: &[u8]) -> Result<(T, usize), DecodeError> {
-    decode_fast(bytes).or_else(|_| {
-        rasn::uper::decode_with_remainder::<T>(bytes).map(|(value, rest)| (value, rest.len()))
-    })
+///
+/// Builds with debug assertions (tests, fuzzing) also run rasn on every input the fast
+/// decoder answers and panic if the answers differ.
+pub fn decode_with_remainder<T>(bytes: &[u8]) -> Result<(T, usize), DecodeError>
+where
+    T: Decode + PartialEq + core::fmt::Debug,
+{
+    match decode_fast(bytes) {
+        Ok(fast) => {
+            #[cfg(debug_assertions)]
+            assert_rasn_agrees(bytes, &fast);
+            Ok(fast)
+        }
+        Err(_) => rasn_decode(bytes),
+    }
+}
+
+/// rasn's own decode, with the remainder as a count.
+fn rasn_decode<T: Decode>(bytes: &[u8]) -> Result<(T, usize), DecodeError> {
+    rasn::uper::decode_with_remainder::<T>(bytes).map(|(value, rest)| (value, rest.len()))
+}
+
+/// Panics unless rasn decodes `bytes` to exactly `fast`.
+#[cfg(debug_assertions)]
+fn assert_rasn_agrees<T>(bytes: &[u8], fast: &(T, usize))
+where
+    T: Decode + PartialEq + core::fmt::Debug,
+{
+    let reference = rasn_decode::<T>(bytes);
+    assert!(
+        reference.as_ref().is_ok_and(|r| r == fast),
+        "the fast UPER decoder disagrees with rasn on {}: {fast:?} against {reference:?}",
+        hex::encode(bytes)
+    );
 }
 
 /// The fast decoder alone, as [`decode_with_remainder`] runs it first. `Ok` must equal
