@@ -105,11 +105,12 @@ impl<'a> FastDecoder<'a> {
     /// octet boundary (X.691 §11.1; an empty value is one zero octet) and returns the number
     /// of whole octets left.
     pub(super) fn finish_with_remainder(mut self) -> Result<usize> {
-        self.complete_padding()?;
+        self.padding_from(0)?;
         Ok(self.reader.remaining() / 8)
     }
 
-    /// Consumes the padding of a complete encoding that started at octet `start_bit`.
+    /// Consumes the padding of a complete encoding that started at bit `start_bit` (an octet
+    /// boundary of the input).
     fn padding_from(&mut self, start_bit: usize) -> Result<()> {
         let consumed = self.reader.position() - start_bit;
         if consumed == 0 {
@@ -122,10 +123,7 @@ impl<'a> FastDecoder<'a> {
         Ok(())
     }
 
-    fn complete_padding(&mut self) -> Result<()> {
-        self.padding_from(0)
-    }
-
+    /// One level deeper (sequence, sequence-of, choice), refused past [`MAX_DEPTH`].
     fn enter(&mut self) -> Result<()> {
         self.depth += 1;
         if self.depth > MAX_DEPTH {
@@ -134,6 +132,7 @@ impl<'a> FastDecoder<'a> {
         Ok(())
     }
 
+    /// Back out of one level.
     fn leave(&mut self) {
         self.depth -= 1;
     }
@@ -559,7 +558,9 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
             self.sequence_state(D::IS_EXTENSIBLE, &D::FIELDS, D::EXTENDED_FIELDS.as_ref())?;
         let outer = std::mem::replace(&mut self.sequence, state);
         let value = decode_fn(self).and_then(|value| {
-            self.skip_remaining_additions()?;
+            if self.sequence.extended {
+                self.skip_remaining_additions()?;
+            }
             Ok(value)
         });
         self.sequence = outer;
