@@ -1,16 +1,18 @@
 //! Benchmarks of the hot paths on the 3-D road-user state, order <= 20:
-//! predict + correct with 3 strips, fusion of 3 estimates, intersection (pre-checks, exact
-//! 3-D facet enumeration, the certified clarabel LP in 3-D, 4-D and 6-D).
+//! predict + correct with 3 strips, fusion of 3 estimates, intersection (pre-checks and the
+//! exact test in 3-D, 4-D and 6-D).
 //!
-//! Speed-ups are reported as ratios against baselines measured in the same run: last
-//! session's LP (fresh clarabel solver per call, default settings), 3-D facet loop and
-//! fusion, copied into `benches/baseline/`.
+//! Speed-ups are reported as ratios against baselines measured in the same run, copied into
+//! `benches/baseline/`: last session's fusion, and the intersection test as it was before
+//! the bounded-variable simplex (pre-checks, 2-D/3-D facet enumeration, certified clarabel
+//! LP).
 //!
 //! Run: `cargo bench -p v2xgw-estimator --bench estimator -- --warm-up-time 1 --measurement-time 3`
 
 mod baseline {
     pub mod facets;
     pub mod fusion;
+    pub mod intersect;
     pub mod lp;
 }
 
@@ -118,31 +120,29 @@ fn zonotope_nd(c: &[f64], e: usize, seed: u64, scale: f64) -> Zonotope {
 fn intersection(c: &mut Criterion) {
     let a = zonotope([0.0, 0.0, 10.0], 20, 20, 0.3);
     let far = zonotope([40.0, 0.0, 10.0], 20, 22, 0.3);
-    assert_eq!(
-        intersects(&a, &far).unwrap().decided_by,
-        Decision::IntervalHull
-    );
-    c.bench_function("intersection decided by interval-hull pre-check", |b| {
-        b.iter(|| intersects(black_box(&a), black_box(&far)).unwrap())
-    });
     let near = zonotope([0.5, 0.2, 10.0], 20, 21, 0.3);
-    let overlap = intersects(&a, &near).unwrap();
-    c.bench_function(
-        &format!(
-            "intersection overlapping pair (decided by {:?})",
-            overlap.decided_by
-        ),
-        |b| b.iter(|| intersects(black_box(&a), black_box(&near)).unwrap()),
-    );
-    // Pairs the pre-checks cannot decide, near the boundary t* ~ 1: the LP alone (baseline:
-    // last session's fresh clarabel solve; now: cached solver, certified bounds), then the
-    // whole test.
+    for (what, b, decision) in [
+        ("interval-hull", &far, Decision::IntervalHull),
+        ("least-norm", &near, Decision::LeastNorm),
+    ] {
+        assert_eq!(intersects(&a, b).unwrap().decided_by, decision);
+        c.bench_function(
+            &format!("intersects, 3-D 20 + 20, {what} pre-check, baseline"),
+            |bench| bench.iter(|| baseline::intersect::intersects(black_box(&a), black_box(b))),
+        );
+        c.bench_function(
+            &format!("intersects, 3-D 20 + 20, {what} pre-check, now"),
+            |bench| bench.iter(|| intersects(black_box(&a), black_box(b)).unwrap()),
+        );
+    }
+    // Pairs the pre-checks cannot decide, near the boundary t* ~ 1: the whole test and the
+    // margin to convergence, each as before the simplex (baseline) and now.
     for (dim, e) in [(3usize, 20usize), (3, 40), (3, 60), (4, 20), (6, 30)] {
         let mut centre = vec![0.0; dim];
         centre[dim - 1] = 10.0;
         let a = zonotope_nd(&centre, e, 20, 0.3);
-        // Of the pairs along a diagonal that the pre-checks cannot decide, the one with t*
-        // closest to 1.
+        // Of the pairs along a diagonal that the baseline's pre-checks cannot decide, the one
+        // with t* closest to 1.
         let hard = (1..400)
             .map(|k| {
                 let mut cb = centre.clone();
@@ -151,38 +151,30 @@ fn intersection(c: &mut Criterion) {
                 zonotope_nd(&cb, e, 30 + k, 0.3)
             })
             .filter_map(|b| {
-                let r = intersects(&a, &b).unwrap();
+                let r = baseline::intersect::intersects(&a, &b).unwrap();
                 (!r.decided_by.is_precheck()).then_some((b, (r.margin - 1.0).abs()))
             })
             .min_by(|x, y| x.1.total_cmp(&y.1))
             .expect("some pair needs more than the pre-checks")
             .0;
-        let d = hard.center() - a.center();
-        let mut g = DMatrix::zeros(dim, 2 * e);
-        g.columns_mut(0, e).copy_from(a.generators());
-        g.columns_mut(e, e).copy_from(&(-hard.generators()));
-        let label = format!("{dim}-D, {e} + {e} generators");
-        c.bench_function(&format!("intersection LP baseline, {label}"), |b| {
-            b.iter(|| baseline::lp::min_scale(black_box(&g), black_box(&d)).unwrap())
-        });
-        c.bench_function(&format!("intersection LP now, {label}"), |b| {
-            b.iter(|| intersection_margin(black_box(&a), black_box(&hard)).unwrap())
-        });
-        if dim == 3 {
-            c.bench_function(&format!("facet enumeration baseline, {label}"), |b| {
-                b.iter(|| {
-                    baseline::facets::scale_3d(black_box(&g), black_box(&d), 1.0 + 1e-6, true)
-                })
-            });
-        }
-        let r = intersects(&a, &hard).unwrap();
+        let before = baseline::intersect::intersects(&a, &hard).unwrap();
+        let now = intersects(&a, &hard).unwrap();
+        assert_eq!(before.intersects, now.intersects);
+        let label = format!("{dim}-D {e} + {e}, t* = {:.4}", before.margin);
         c.bench_function(
-            &format!(
-                "intersects, {label} (t* = {:.3}, {:?})",
-                r.margin, r.decided_by
-            ),
+            &format!("intersects, {label}, baseline ({:?})", before.decided_by),
+            |b| b.iter(|| baseline::intersect::intersects(black_box(&a), black_box(&hard))),
+        );
+        c.bench_function(
+            &format!("intersects, {label}, now ({:?})", now.decided_by),
             |b| b.iter(|| intersects(black_box(&a), black_box(&hard)).unwrap()),
         );
+        c.bench_function(&format!("intersection_margin, {label}, baseline"), |b| {
+            b.iter(|| baseline::intersect::intersection_margin(black_box(&a), black_box(&hard)))
+        });
+        c.bench_function(&format!("intersection_margin, {label}, now"), |b| {
+            b.iter(|| intersection_margin(black_box(&a), black_box(&hard)).unwrap())
+        });
     }
 }
 

@@ -1,9 +1,84 @@
-//! Last session's exact 3-D margin by facet enumeration (AoS loop), for the benches.
+//! Baseline for the benches, measured in the same run: the exact 2-D/3-D facet enumeration (`src/facets.rs`) as it was before the
+//! bounded-variable simplex (branch est-lp), copied unchanged except for paths, visibility
+//! and the return type (no `Decision`).
 
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+#![allow(dead_code)]
 
-/// t* for a full-rank 3-D G, stopping once it exceeds `stop_above`.
-pub fn scale_3d(g: &DMatrix<f64>, d: &DVector<f64>, stop_above: f64, guard: bool) -> Option<f64> {
+use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
+
+use super::lp::range_coordinates;
+
+/// Largest number of generators the 3-D enumeration takes on (C(60, 2) = 1770 normals).
+const MAX_GENERATORS_3D: usize = 60;
+
+/// Largest number of generators the 2-D enumeration takes on.
+const MAX_GENERATORS_2D: usize = 400;
+
+/// t* for `g` (n x e, n = 2 or 3, full rank) and `d`. Returns early, with a lower bound on
+/// t* that exceeds `stop_above`, as soon as one normal shows t* exceeds it.
+/// `None` when n is not 2 or 3, G is (nearly) rank deficient or has too many generators,
+/// in which case the caller uses the LP.
+pub fn facet_scale(g: &DMatrix<f64>, d: &DVector<f64>, stop_above: f64) -> Option<f64> {
+    match g.nrows() {
+        2 if g.ncols() <= MAX_GENERATORS_2D => scale_2d(g, d, stop_above, true),
+        3 if g.ncols() <= MAX_GENERATORS_3D => scale_3d(g, d, stop_above, true),
+        _ => None,
+    }
+}
+
+/// t* for any G with n <= 3 rows (flat sets included): [`facet_scale`] when G has full rank,
+/// otherwise the same enumeration in coordinates of range(G) ([`range_coordinates`], which
+/// also decides "d is not in the range": t* infinite). `None` only for n > 3 or too many
+/// generators.
+pub fn exact_scale(g: &DMatrix<f64>, d: &DVector<f64>, stop_above: f64) -> Option<f64> {
+    if g.nrows() > 3 {
+        return None;
+    }
+    if d.iter().all(|v| *v == 0.0) {
+        return Some(0.0);
+    }
+    if let Some(t) = facet_scale(g, d, stop_above) {
+        return Some(t);
+    }
+    let Some((gr, dr)) = range_coordinates(g, d) else {
+        return Some(f64::INFINITY);
+    };
+    // The basis has full rank by construction, so no rank guard is needed.
+    match gr.nrows() {
+        1 => Some(ratio(dr[0].abs(), gr.iter().map(|v| v.abs()).sum())),
+        2 if gr.ncols() <= MAX_GENERATORS_2D => scale_2d(&gr, &dr, stop_above, false),
+        3 if gr.ncols() <= MAX_GENERATORS_3D => scale_3d(&gr, &dr, stop_above, false),
+        _ => None,
+    }
+}
+
+fn scale_2d(g: &DMatrix<f64>, d: &DVector<f64>, stop_above: f64, guard: bool) -> Option<f64> {
+    let cols: Vec<Vector2<f64>> = g.column_iter().map(|c| Vector2::new(c[0], c[1])).collect();
+    let p = cols
+        .iter()
+        .fold(Matrix2::zeros(), |acc, c| acc + c * c.transpose());
+    let t = p.trace() / 2.0;
+    // Entries are finite, so the determinant is a number.
+    if guard && p.determinant() <= 1e-12 * t * t {
+        return None;
+    }
+    let d = Vector2::new(d[0], d[1]);
+    let mut best: f64 = 0.0;
+    for gi in &cols {
+        let nu = Vector2::new(-gi[1], gi[0]);
+        if nu.x == 0.0 && nu.y == 0.0 {
+            continue;
+        }
+        let den: f64 = cols.iter().map(|c| nu.dot(c).abs()).sum();
+        best = best.max(ratio(nu.dot(&d).abs(), den));
+        if best > stop_above {
+            break;
+        }
+    }
+    Some(best)
+}
+
+fn scale_3d(g: &DMatrix<f64>, d: &DVector<f64>, stop_above: f64, guard: bool) -> Option<f64> {
     let cols: Vec<Vector3<f64>> = g
         .as_slice()
         .chunks_exact(3)
@@ -17,26 +92,64 @@ pub fn scale_3d(g: &DMatrix<f64>, d: &DVector<f64>, stop_above: f64, guard: bool
     if guard && p.determinant() <= 1e-12 * t * t * t {
         return None;
     }
+    // The generators by coordinate (structure of arrays), padded with zero generators to a
+    // multiple of the lane count, so that sum_k |nu^T g_k| runs in independent lanes
+    // (the compiler vectorises it; a single running sum could not be reordered).
+    let e = cols.len();
+    let padded = e.div_ceil(LANES) * LANES;
+    let mut soa = vec![0.0; 3 * padded];
+    for (k, c) in cols.iter().enumerate() {
+        soa[k] = c.x;
+        soa[padded + k] = c.y;
+        soa[2 * padded + k] = c.z;
+    }
+    let (xs, rest) = soa.split_at(padded);
+    let (ys, zs) = rest.split_at(padded);
     let d = Vector3::new(d[0], d[1], d[2]);
-    let mut best: f64 = 0.0;
-    for i in 0..cols.len() {
-        for j in (i + 1)..cols.len() {
+    // The best ratio kept as a fraction num / den: comparisons by cross-multiplication keep
+    // the division (and its latency) out of the loop.
+    let (mut best_num, mut best_den) = (0.0f64, 1.0f64);
+    for i in 0..e {
+        for j in (i + 1)..e {
             let nu = cols[i].cross(&cols[j]);
             if nu.x == 0.0 && nu.y == 0.0 && nu.z == 0.0 {
                 continue;
             }
-            let den: f64 = cols.iter().map(|c| nu.dot(c).abs()).sum();
-            best = best.max(ratio(nu.dot(&d).abs(), den));
-            if best > stop_above {
-                return Some(best);
+            let den = abs_dot_sum(nu, xs, ys, zs);
+            let num = nu.dot(&d).abs();
+            if num * best_den > best_num * den {
+                (best_num, best_den) = (num, den);
+                if num > stop_above * den {
+                    return Some(ratio(num, den));
+                }
             }
         }
     }
-    Some(best)
+    Some(ratio(best_num, best_den))
+}
+
+/// Lanes of the vectorised sums.
+const LANES: usize = 4;
+
+/// sum_k |nu_x x_k + nu_y y_k + nu_z z_k| over slices whose length is a multiple of
+/// [`LANES`], in `LANES` independent partial sums.
+#[inline]
+fn abs_dot_sum(nu: Vector3<f64>, xs: &[f64], ys: &[f64], zs: &[f64]) -> f64 {
+    let mut acc = [0.0f64; LANES];
+    for ((x, y), z) in xs
+        .chunks_exact(LANES)
+        .zip(ys.chunks_exact(LANES))
+        .zip(zs.chunks_exact(LANES))
+    {
+        for l in 0..LANES {
+            acc[l] += (nu.x * x[l] + nu.y * y[l] + nu.z * z[l]).abs();
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
 /// num / den with 0 / 0 = 0 and x / 0 = infinity.
-fn ratio(num: f64, den: f64) -> f64 {
+pub fn ratio(num: f64, den: f64) -> f64 {
     if num == 0.0 {
         0.0
     } else if den > 0.0 {
@@ -44,4 +157,20 @@ fn ratio(num: f64, den: f64) -> f64 {
     } else {
         f64::INFINITY
     }
+}
+
+/// Advances `idx` (strictly increasing indices below `e`) to the next combination in
+/// lexicographic order; false when `idx` was the last one.
+pub fn next_combination(idx: &mut [usize], e: usize) -> bool {
+    let k = idx.len();
+    for i in (0..k).rev() {
+        if idx[i] < e - k + i {
+            idx[i] += 1;
+            for j in (i + 1)..k {
+                idx[j] = idx[j - 1] + 1;
+            }
+            return true;
+        }
+    }
+    false
 }
