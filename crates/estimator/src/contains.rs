@@ -34,7 +34,7 @@ impl Zonotope {
             return Ok(t <= limit);
         }
         let limit = 1.0 + MARGIN_TOLERANCE;
-        Ok(scale_bounds(g, &d, Some(limit))?.lower <= limit)
+        Ok(scale_bounds(g, &d, Some(limit))?.0.lower <= limit)
     }
 }
 

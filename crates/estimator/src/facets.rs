@@ -3,17 +3,21 @@
 //!   t* = max_nu |nu^T d| / sum_j |nu^T g_j|,
 //! attained at a vertex of the dual polytope, i.e. at a normal of a facet of <0, G>. Those
 //! normals are orthogonal to n - 1 generators: nu = g_i^perp in 2-D, nu = g_i x g_j in 3-D.
-//! O(e^2) in 2-D and O(e^3) in 3-D, without an LP solver.
+//! O(e^2) in 2-D and O(e^3) in 3-D, without an LP solver: faster than the dual simplex of
+//! [`crate::simplex`] for the few generators it is limited to.
 
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
 
 use crate::lp::range_coordinates;
 
-/// Largest number of generators the 3-D enumeration takes on (C(60, 2) = 1770 normals).
-const MAX_GENERATORS_3D: usize = 60;
+/// Largest number of generators the 3-D enumeration takes on (C(24, 2) = 276 normals): above
+/// it the dual simplex of [`crate::simplex`] is faster (measured 4.6 us each at 24 random
+/// generators, 14 us against 6 us at 32).
+const MAX_GENERATORS_3D: usize = 24;
 
-/// Largest number of generators the 2-D enumeration takes on.
-const MAX_GENERATORS_2D: usize = 400;
+/// Largest number of generators the 2-D enumeration takes on (the simplex is faster from
+/// about 100 to 130; measured 19 us against 13 us at 128).
+const MAX_GENERATORS_2D: usize = 100;
 
 /// t* for `g` (n x e, n = 2 or 3, full rank) and `d`. Returns early, with a lower bound on
 /// t* that exceeds `stop_above`, as soon as one normal shows t* exceeds it.

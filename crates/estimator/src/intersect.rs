@@ -2,13 +2,14 @@
 //!
 //! <c_a, G_a> and <c_b, G_b> meet iff c_b - c_a = G_a b_a - G_b b_b for some |b| <= 1, i.e.
 //! iff t* = min { t : G_a b_a - G_b b_b = c_b - c_a, ||(b_a, b_b)||_inf <= t } <= 1
-//! (an LP, solved with clarabel). Cheap pre-checks answer the clear cases.
+//! (an LP: facet enumeration for few generators in 2-D and 3-D, otherwise the dual simplex of
+//! [`crate::simplex`], clarabel as its fallback). Cheap pre-checks answer the clear cases.
 
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
 use crate::error::{check_dim, Result};
 use crate::facets::{exact_scale, ratio};
-use crate::lp::{min_scale, scale_bounds, MARGIN_TOLERANCE};
+use crate::lp::{min_scale, scale_bounds, Solver, MARGIN_TOLERANCE};
 use crate::zonotope::{hcat, Zonotope};
 
 /// Which test decided an intersection query.
@@ -22,11 +23,13 @@ pub enum Decision {
     /// Pre-check: the least-norm solution of G b = c_b - c_a already has |b|_inf <= 1
     /// (intersection).
     LeastNorm,
-    /// 2-D and 3-D (flat sets included): the LP's dual solved exactly by enumerating facet
-    /// normals
+    /// 2-D with up to 100 and 3-D with up to 24 generators in all (flat sets included): the
+    /// LP's dual solved exactly by enumerating facet normals
     /// (t* = max over facet normals nu of |nu^T d| / sum_j |nu^T g_j|).
     FacetEnumeration,
-    /// The clarabel LP ran (other dimensions, many generators).
+    /// The LP solved by the dual simplex, with certified bounds.
+    Simplex,
+    /// The clarabel LP ran (the simplex failed or left the bounds open).
     Lp,
 }
 
@@ -46,7 +49,7 @@ pub struct Intersection {
     /// True when the sets share a point (t* <= 1 up to [`MARGIN_TOLERANCE`]).
     pub intersects: bool,
     /// The margin t* (dimensionless). Exact for `FacetEnumeration` when the sets intersect;
-    /// for `Lp` exact up to the gap of its certified bounds (normally rounding; when the
+    /// for `Simplex` and `Lp` exact up to the gap of the certified bounds (normally rounding; when the
     /// bounds straddle the limit, the lower bound); a lower bound (> 1) for the separating
     /// tests; an upper bound (<= 1) for `LeastNorm`. Infinite when no scaling of the sets
     /// makes them meet.
@@ -57,8 +60,8 @@ pub struct Intersection {
 
 /// Decides whether `a` and `b` intersect: the pre-checks first (interval hulls, centre
 /// direction, least-norm feasible point; no allocation for the first two), then the exact
-/// facet enumeration in 2-D and 3-D, the clarabel LP otherwise. Both sets must have the same
-/// dimension.
+/// facet enumeration for few generators in 2-D and 3-D, the certified dual simplex otherwise
+/// (clarabel when that fails). Both sets must have the same dimension.
 pub fn intersects(a: &Zonotope, b: &Zonotope) -> Result<Intersection> {
     check_dim("intersects", a.dim(), b.dim())?;
     let (ca, cb) = (a.center(), b.center());
@@ -100,11 +103,11 @@ pub fn intersects(a: &Zonotope, b: &Zonotope) -> Result<Intersection> {
         });
     }
     // The LP gives certified bounds lower <= t* <= upper. "Disjoint" needs the lower bound
-    // above the limit; when the bounds straddle it (only possible within clarabel's default
-    // accuracy of the limit) the answer is "intersect": estimates of one road user always
+    // above the limit; when the bounds straddle it (only possible when the simplex failed and
+    // then within clarabel's default accuracy of the limit) the answer is "intersect": estimates of one road user always
     // intersect, so a wrong "disjoint" would split it, while a wrong "intersect" at that
     // margin merges sets that miss each other by a scaling of 1e-8.
-    let bounds = scale_bounds(&g, &d, Some(limit))?;
+    let (bounds, solver) = scale_bounds(&g, &d, Some(limit))?;
     let intersects = bounds.lower <= limit;
     let margin = if intersects && bounds.upper > limit {
         bounds.lower
@@ -114,7 +117,10 @@ pub fn intersects(a: &Zonotope, b: &Zonotope) -> Result<Intersection> {
     Ok(Intersection {
         intersects,
         margin,
-        decided_by: Decision::Lp,
+        decided_by: match solver {
+            Solver::Simplex => Decision::Simplex,
+            Solver::Clarabel => Decision::Lp,
+        },
     })
 }
 
@@ -156,7 +162,8 @@ fn separated(margin: f64, decided_by: Decision) -> Intersection {
     }
 }
 
-/// The exact margin t* by the clarabel LP, without pre-checks.
+/// The exact margin t* by the LP (dual simplex, clarabel as the fallback), without
+/// pre-checks.
 pub fn intersection_margin(a: &Zonotope, b: &Zonotope) -> Result<f64> {
     check_dim("intersection_margin", a.dim(), b.dim())?;
     let d = b.center() - a.center();
@@ -285,7 +292,7 @@ mod tests {
     }
 
     #[test]
-    fn lp_decides_in_four_dimensions() {
+    fn the_simplex_decides_in_four_dimensions() {
         // Unit boxes in 4-D, 1.5 apart along the diagonal of the first two axes.
         let a = Zonotope::from_box(DVector::zeros(4), &DVector::from_element(4, 1.0)).unwrap();
         let b = Zonotope::from_box(dvector![1.5, 1.5, 0.0, 0.0], &DVector::from_element(4, 0.5))
@@ -293,7 +300,7 @@ mod tests {
         let r = intersects(&a, &b).unwrap();
         // Hull and centre direction: 1.5 / 1.5 = 1, not > 1; least norm: b spreads 1.5 over
         // two generators per axis in proportion 1 : 0.5 / (1 + 0.25) -> 1.2 > 1.
-        assert_eq!(r.decided_by, Decision::Lp);
+        assert_eq!(r.decided_by, Decision::Simplex);
         assert!(r.intersects);
         assert!((r.margin - 1.0).abs() < 1e-6, "t* = {}", r.margin);
     }

@@ -14,7 +14,8 @@
 //! - [`strip`]: measurement strips and the all-at-once correction, with inconsistency
 //!   detection.
 //! - [`track`]: the per-(source, object) filter and time alignment.
-//! - [`intersect`]: the intersection test (pre-checks, exact 2-D/3-D test, clarabel LP).
+//! - [`intersect`]: the intersection test (pre-checks, exact 2-D/3-D test, dual simplex,
+//!   clarabel as its fallback).
 //! - [`associate`]: grouping estimates of one road user, with stable fused ids.
 //! - [`fusion`]: matrix- or scalar-weighted fusion, never larger than the best input.
 //! - [`occupancy`](mod@occupancy): position set plus footprint, the set the planner needs.
@@ -33,6 +34,7 @@ mod lp;
 pub mod occupancy;
 pub mod predict;
 mod reduce;
+mod simplex;
 pub mod strip;
 pub mod track;
 pub mod zonotope;

@@ -1,26 +1,29 @@
-//! The one LP the estimator solves, with clarabel: the smallest scaling of a centred zonotope
-//! that reaches a point, t* = min { ||beta||_inf : G beta = d }.
+//! The one LP the estimator solves: the smallest scaling of a centred zonotope that reaches
+//! a point, t* = min { ||beta||_inf : G beta = d }.
 //!
 //! Intersection of <c_a, G_a> and <c_b, G_b> is t* for G = [G_a, -G_b], d = c_b - c_a
 //! (they meet iff t* <= 1); containment of p in <c, G> is t* for d = p - c. In 2-D and 3-D
-//! the same t* comes from the exact enumeration of [`crate::facets`], which is faster for
-//! moderate generator counts; the LP serves the rest and [`crate::intersection_margin`].
+//! with few generators the same t* comes from the exact enumeration of [`crate::facets`];
+//! the LP serves the rest and [`crate::intersection_margin`].
 //!
-//! Speed and soundness (issue 5). An interior-point solve of this LP costs clarabel about
-//! 10 us per iteration at 40 generators, plus about 40 us of setup (equilibration, ordering,
-//! symbolic factorisation). So the solver is set up once per thread and problem shape and
-//! only its values are updated ([`DefaultSolver::update_A`]), and it runs with loose
-//! tolerances and without iterative refinement. Its answer is not trusted as such: it is
-//! turned into two certificates computed in our own arithmetic (weak duality),
+//! Solvers (issue 5). The bounded-variable dual simplex of [`crate::simplex`] solves it in
+//! O(n e) per pivot and a handful of pivots. clarabel (interior point) is the fallback when
+//! the simplex fails (iteration cap, numerically singular basis) or leaves the bounds open:
+//! it costs about 10 us per iteration at 40 generators plus about 40 us of setup, so it is
+//! set up once per thread and problem shape and only its values are updated
+//! ([`DefaultSolver::update_A`]), and runs with loose tolerances and without iterative
+//! refinement. Neither answer is trusted as such: each is turned into two certificates
+//! computed in our own arithmetic (weak duality),
 //! - a lower bound |d^T y| / sum_j |g_j^T y| <= t* from the dual vector y, and
 //! - an upper bound ||beta||_inf >= t* from a primal beta repaired to G beta = d exactly,
 //!
-//! and both are sharpened by a polish that tries the facet normals orthogonal to n - 1 of
-//! the generators the dual y is nearly orthogonal to (a vertex of the dual polytope), with
-//! the primal that saturates every other generator. The polish usually closes the gap to
-//! rounding. When the bounds still straddle the caller's threshold, a second, tight solve
-//! (fresh solver, clarabel's default tolerances, refinement on) is certified the same way;
-//! the caller decides "intersect" if even that leaves it open (see [`crate::intersects`]).
+//! For an optimal simplex basis they agree to rounding. clarabel's are sharpened by a polish
+//! that tries the facet normals orthogonal to n - 1 of the generators the dual y is nearly
+//! orthogonal to (a vertex of the dual polytope), with the primal that saturates every other
+//! generator; that usually closes the gap to rounding. When the bounds still straddle the
+//! caller's threshold, a second, tight clarabel solve (fresh solver, clarabel's default
+//! tolerances, refinement on) is certified the same way; the caller decides "intersect" if
+//! even that leaves it open (see [`crate::intersects`]).
 
 use std::cell::RefCell;
 
@@ -32,6 +35,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::{EstimatorError, Result};
 use crate::facets::ratio;
+use crate::simplex::ray_shoot;
 
 /// Absolute slack on t* when deciding t* <= 1: an intersection is reported when the certified
 /// lower bound on t* is at most 1 + this.
@@ -48,6 +52,12 @@ pub(crate) struct ScaleBounds {
 }
 
 impl ScaleBounds {
+    /// No information: 0 <= t* <= infinity.
+    const UNKNOWN: Self = Self {
+        lower: 0.0,
+        upper: f64::INFINITY,
+    };
+
     fn exact(t: f64) -> Self {
         Self { lower: t, upper: t }
     }
@@ -75,48 +85,89 @@ impl ScaleBounds {
 /// t* = min { ||beta||_inf : G beta = d } (infinity when d is not in the range of G, up to a
 /// relative 1e-9; 0 when d = 0): the midpoint of [`scale_bounds`] run to convergence.
 pub(crate) fn min_scale(g: &DMatrix<f64>, d: &DVector<f64>) -> Result<f64> {
-    Ok(scale_bounds(g, d, None)?.value())
+    Ok(scale_bounds(g, d, None)?.0.value())
 }
 
 /// Certified bounds on t* = min { ||beta||_inf : G beta = d }. With `Some(limit)` the work
 /// stops as soon as the bounds decide t* <= limit; with `None` when they agree to 1e-9
-/// relative. Either may be out of reach only within clarabel's default accuracy (1e-8) of
-/// t*, where the last, tight solve leaves the bounds.
+/// relative. The dual simplex ([`crate::simplex`]) normally settles them; clarabel runs when
+/// it fails (iteration cap, numerically singular basis) or leaves them open. Either bound
+/// may be out of reach only within clarabel's default accuracy (1e-8) of t*, where its last,
+/// tight solve leaves them.
 pub(crate) fn scale_bounds(
     g: &DMatrix<f64>,
     d: &DVector<f64>,
     limit: Option<f64>,
-) -> Result<ScaleBounds> {
+) -> Result<(ScaleBounds, Solver)> {
     if d.iter().all(|v| *v == 0.0) {
-        return Ok(ScaleBounds::exact(0.0));
+        return Ok((ScaleBounds::exact(0.0), Solver::Simplex));
     }
     let Some((g, d)) = range_coordinates(g, d) else {
-        return Ok(ScaleBounds::exact(f64::INFINITY));
+        return Ok((ScaleBounds::exact(f64::INFINITY), Solver::Simplex));
     };
-    // t* does not change when G and d are scaled together: bring the entries to O(1) in
-    // place of clarabel's equilibration.
+    // t* does not change when G and d are scaled together: bring the entries to O(1) (in
+    // place of clarabel's equilibration; the simplex's tolerances are relative anyway).
     let scale = g.amax();
     let (g, d) = (g / scale, d / scale);
-    let done = |b: &ScaleBounds| b.converged() || limit.is_some_and(|l| b.decides(l));
-    let mut bounds = ScaleBounds {
-        lower: 0.0,
-        upper: f64::INFINITY,
-    };
+    let start = simplex_bounds(&g, &d, limit).unwrap_or(ScaleBounds::UNKNOWN);
+    if start.done(limit) {
+        return Ok((start, Solver::Simplex));
+    }
+    Ok((clarabel_bounds(&g, &d, limit, start)?, Solver::Clarabel))
+}
+
+/// The simplex's bounds for G with full row rank and d != 0: certified from its optimal basis,
+/// or only the dual bound when it stopped at a basis that shows t* > `limit`; `None` when it
+/// failed.
+fn simplex_bounds(g: &DMatrix<f64>, d: &DVector<f64>, limit: Option<f64>) -> Option<ScaleBounds> {
+    let vertex = ray_shoot(g, d, limit)?;
+    Some(match &vertex.beta {
+        Some(beta) => certify(g, d, &vertex.y, Some(beta)),
+        None => ScaleBounds {
+            lower: dual_bound(g, d, &vertex.y),
+            upper: f64::INFINITY,
+        },
+    })
+}
+
+/// `bounds` tightened by the clarabel stages, cheapest first, until they are done (see
+/// [`scale_bounds`]); G with full row rank, d != 0.
+fn clarabel_bounds(
+    g: &DMatrix<f64>,
+    d: &DVector<f64>,
+    limit: Option<f64>,
+    mut bounds: ScaleBounds,
+) -> Result<ScaleBounds> {
     for stage in [Stage::Early, Stage::Loose, Stage::Tight] {
         #[cfg(test)]
         tests::STAGES.with(|s| s.borrow_mut()[stage as usize] += 1);
-        bounds.tighten(solve_certified(&g, &d, stage)?);
-        if done(&bounds) {
+        bounds.tighten(solve_certified(g, d, stage)?);
+        if bounds.done(limit) {
             break;
         }
     }
     Ok(bounds)
 }
 
+/// Which solver settled [`scale_bounds`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Solver {
+    /// The dual simplex of [`crate::simplex`] (or no solver: d = 0, or d not in the range of
+    /// G).
+    Simplex,
+    /// clarabel, after the simplex failed or left the bounds open.
+    Clarabel,
+}
+
 impl ScaleBounds {
     /// True when the bounds agree to 1e-9 relative.
     fn converged(&self) -> bool {
         self.upper - self.lower <= 1e-9 * (1.0 + self.lower)
+    }
+
+    /// True when no more work is needed: converged, or deciding t* <= `limit`.
+    fn done(&self, limit: Option<f64>) -> bool {
+        self.converged() || limit.is_some_and(|l| self.decides(l))
     }
 }
 
@@ -160,6 +211,10 @@ pub(crate) fn range_coordinates(
         if norm > RANGE_TOLERANCE * scale {
             basis_cols.push(v / norm);
         }
+    }
+    if basis_cols.is_empty() {
+        // Every generator is below the tolerance of d: d is out of reach.
+        return None;
     }
     let basis = DMatrix::from_columns(&basis_cols);
     let d_r = basis.transpose() * d;
@@ -361,9 +416,11 @@ fn certify(
         bounds.upper = primal_bound(g, d, beta);
     }
     // A few rounds, each around the best normal of the last: a walk over nearby vertices of
-    // the dual polytope when clarabel's y was too rough to point at the optimal one.
+    // the dual polytope when clarabel's y was too rough to point at the optimal one (none
+    // when the bounds already agree, as they do for an optimal simplex basis).
     let mut around = y.clone();
-    for _ in 0..POLISH_ROUNDS {
+    let rounds = if bounds.converged() { 0 } else { POLISH_ROUNDS };
+    for _ in 0..rounds {
         let Some((polished, nu)) = polish(g, d, &around) else {
             break;
         };
@@ -592,33 +649,111 @@ mod tests {
         }
     }
 
+    /// Asserts lower <= exact <= upper (to 1e-9 relative) and convergence.
+    fn assert_brackets(b: &ScaleBounds, exact: f64, what: &str) {
+        let tol = 1e-9 * (1.0 + exact);
+        assert!(b.lower <= exact + tol, "{what}: {b:?} vs {exact}");
+        assert!(b.upper >= exact - tol, "{what}: {b:?} vs {exact}");
+        assert!(b.converged(), "{what}: {b:?} vs {exact}");
+    }
+
     #[test]
-    fn certified_bounds_bracket_the_exact_margin() {
+    fn simplex_and_clarabel_bracket_the_exact_margin() {
         let mut rng = StdRng::seed_from_u64(11);
         STAGES.with(|s| *s.borrow_mut() = [0; 3]);
         let mut cases = 0;
-        for (n, e_max) in [(2, 30), (3, 40), (4, 14), (5, 10)] {
-            for _ in 0..150 {
-                let e = rng.random_range(n..=e_max);
+        for (n, e_min, e_max) in [
+            (2, 2, 30),
+            (3, 3, 40),
+            (3, 60, 120),
+            (4, 4, 14),
+            (5, 5, 10),
+            (6, 6, 11),
+        ] {
+            let rounds = if e_min > 40 { 10 } else { 100 };
+            for _ in 0..rounds {
+                let e = rng.random_range(e_min..=e_max);
                 let (g, d) = random_problem(&mut rng, n, e);
-                let exact = brute_force_margin(&g, &d);
-                let b = scale_bounds(&g, &d, None).unwrap();
-                let tol = 1e-9 * (1.0 + exact);
-                assert!(b.lower <= exact + tol, "n {n} e {e}: {b:?} vs {exact}");
-                assert!(b.upper >= exact - tol, "n {n} e {e}: {b:?} vs {exact}");
-                assert!(b.converged(), "n {n} e {e}: {b:?} vs {exact}");
+                // Brute force is O(e^n); for many generators the clarabel answer stands in.
+                let clarabel = clarabel_bounds(&g, &d, None, ScaleBounds::UNKNOWN).unwrap();
+                let exact = if e <= 40 {
+                    brute_force_margin(&g, &d)
+                } else {
+                    clarabel.value()
+                };
+                let what = format!("n {n} e {e}");
+                assert_brackets(&clarabel, exact, &format!("{what}, clarabel"));
+                let (b, solver) = scale_bounds(&g, &d, None).unwrap();
+                assert_brackets(&b, exact, &format!("{what}, scale_bounds"));
+                assert_eq!(solver, Solver::Simplex, "{what}");
                 cases += 1;
             }
         }
         let stages = STAGES.with(|s| *s.borrow());
         println!(
-            "{cases} problems; stages run: early {}, loose {}, tight {}",
+            "{cases} problems; clarabel stages run: early {}, loose {}, tight {}",
             stages[0], stages[1], stages[2]
         );
-        // The cheap stage settles most problems; the tight one is rare.
+        // clarabel's cheap stage settles most problems; the tight one is rare.
         assert_eq!(stages[0], cases);
         assert!(stages[1] * 5 < cases, "{stages:?}");
         assert!(stages[2] * 20 < cases, "{stages:?}");
+    }
+
+    #[test]
+    fn the_simplex_handles_degenerate_problems() {
+        let mut rng = StdRng::seed_from_u64(14);
+        for n in 2..=6 {
+            for _ in 0..20 {
+                let (g0, _) = random_problem(&mut rng, n, n + 2);
+                // Repeated, opposite and parallel generators: t* is that of the merged
+                // generators (|g| + |g| + |2 g| along one direction).
+                let mut cols: Vec<DVector<f64>> = g0.column_iter().map(|c| c.into()).collect();
+                let first = cols[0].clone();
+                cols.extend([first.clone(), -&first, &first * 2.0]);
+                let g = DMatrix::from_columns(&cols);
+                let mut merged = g0.clone();
+                merged.column_mut(0).scale_mut(5.0);
+                // d on a face: G sign(G^T nu) is a vertex of <0, G> (t* = 1, with ties in
+                // the ratio test); then scaled in and out, and by tiny and huge factors.
+                let nu = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+                let vertex = &merged * (merged.transpose() * &nu).map(f64::signum);
+                for (scale_g, scale_d) in [(1.0, 1.0), (1.0, 0.5), (1.0, 3.0), (1e-9, 1e-9)]
+                    .into_iter()
+                    .chain([(1e9, 1e9), (1.0, 1e-12), (1.0, 1e6)])
+                {
+                    let (gs, ds) = (&g * scale_g, &vertex * scale_d);
+                    let exact = scale_d / scale_g;
+                    let what = format!("n {n}, scales {scale_g:e} {scale_d:e}");
+                    let (b, solver) = scale_bounds(&gs, &ds, None).unwrap();
+                    assert_brackets(&b, exact, &what);
+                    assert_eq!(solver, Solver::Simplex, "{what}");
+                    let limit = 1.0 + MARGIN_TOLERANCE;
+                    let (b, _) = scale_bounds(&gs, &ds, Some(limit)).unwrap();
+                    assert_eq!(b.lower <= limit, exact <= limit, "{what}: {b:?}");
+                }
+            }
+            // d so far out that G is below the range tolerance: out of reach, no panic.
+            let (g, d) = random_problem(&mut rng, n, n + 3);
+            assert!(min_scale(&g, &(d * 1e12)).unwrap().is_infinite());
+            // d = 0, and d outside the range of a flat G (rank n - 1).
+            let (g, d) = random_problem(&mut rng, n, n + 3);
+            assert_eq!(min_scale(&g, &DVector::zeros(n)).unwrap(), 0.0);
+            let mut flat = g.clone();
+            flat.row_mut(n - 1).fill(0.0);
+            let mut off = d.clone();
+            off[n - 1] = 1.0;
+            assert!(min_scale(&flat, &off).unwrap().is_infinite());
+            // A flat G with d in its range: the margin of the first n - 1 rows.
+            let mut inside = d.clone();
+            inside[n - 1] = 0.0;
+            let t = min_scale(&flat, &inside).unwrap();
+            let exact = brute_force_margin(&g.rows(0, n - 1).into(), &d.rows(0, n - 1).into());
+            assert!(
+                (t - exact).abs() <= 1e-9 * (1.0 + exact),
+                "n {n}: {t} vs {exact}"
+            );
+        }
     }
 
     #[test]
@@ -635,7 +770,7 @@ mod tests {
                 for delta in [-1e-3, -1e-9, 0.0, 1e-9, 0.5e-6, 2e-6, 1e-5, 1e-3] {
                     let t = limit + delta;
                     let d = &d0 * (t / t0);
-                    let b = scale_bounds(&g, &d, Some(limit)).unwrap();
+                    let (b, _) = scale_bounds(&g, &d, Some(limit)).unwrap();
                     let says_intersect = b.lower <= limit;
                     // Never "disjoint" when t* <= limit (to rounding of the rescaling).
                     if delta <= -1e-12 {
@@ -658,12 +793,14 @@ mod tests {
         // The cached solvers carry state between calls; answers must not depend on it.
         let mut rng = StdRng::seed_from_u64(13);
         let problems: Vec<_> = (0..20).map(|_| random_problem(&mut rng, 4, 10)).collect();
-        let first: Vec<f64> = problems
-            .iter()
-            .map(|(g, d)| min_scale(g, d).unwrap())
-            .collect();
+        let solve = |g: &DMatrix<f64>, d: &DVector<f64>| {
+            clarabel_bounds(g, d, None, ScaleBounds::UNKNOWN)
+                .unwrap()
+                .value()
+        };
+        let first: Vec<f64> = problems.iter().map(|(g, d)| solve(g, d)).collect();
         for ((g, d), t) in problems.iter().zip(&first).rev() {
-            let again = min_scale(g, d).unwrap();
+            let again = solve(g, d);
             assert!((again - t).abs() <= 1e-9 * (1.0 + t), "{again} vs {t}");
             assert!((brute_force_margin(g, d) - t).abs() <= 1e-9 * (1.0 + t));
         }
