@@ -5,7 +5,7 @@
 //! (an LP: facet enumeration for few generators in 2-D and 3-D, otherwise the dual simplex of
 //! [`crate::simplex`], clarabel as its fallback). Cheap pre-checks answer the clear cases.
 
-use nalgebra::{DMatrix, DVector, SMatrix, SVector};
+use nalgebra::{DMatrix, SMatrix, SVector};
 
 use crate::error::{check_dim, Result};
 use crate::facets::{exact_scale, ratio};
@@ -58,8 +58,9 @@ pub struct Intersection {
     pub decided_by: Decision,
 }
 
-/// Decides whether `a` and `b` intersect: the pre-checks first (interval hulls, centre
-/// direction, least-norm feasible point; no allocation for the first two), then the exact
+/// Decides whether `a` and `b` intersect: the pre-checks first (interval hulls, least-norm
+/// feasible point, centre direction; in 2-D and 3-D without allocation but for each set's
+/// Gram matrix, computed once per set), then the exact
 /// facet enumeration for few generators in 2-D and 3-D, the certified dual simplex otherwise
 /// (clarabel when that fails). Both sets must have the same dimension.
 pub fn intersects(a: &Zonotope, b: &Zonotope) -> Result<Intersection> {
@@ -73,27 +74,23 @@ pub fn intersects(a: &Zonotope, b: &Zonotope) -> Result<Intersection> {
     if axis_bound > limit {
         return Ok(separated(axis_bound, Decision::IntervalHull));
     }
-    // The centre difference itself as the direction.
-    let d = cb - ca;
-    let width = |g: &DMatrix<f64>| -> f64 { g.column_iter().map(|c| c.dot(&d).abs()).sum() };
-    let dir_bound = ratio(d.norm_squared(), width(ga) + width(gb));
-    if dir_bound > limit {
-        return Ok(separated(dir_bound, Decision::CentreDirection));
-    }
-    let least_norm = match a.dim() {
-        2 => least_norm_scale_fixed::<2>(ga, gb, &d),
-        3 => least_norm_scale_fixed::<3>(ga, gb, &d),
-        _ => least_norm_scale(&hcat(ga, &(-gb)), &d),
+    let precheck = match a.dim() {
+        2 => precheck_fixed::<2>(a, b, limit),
+        3 => precheck_fixed::<3>(a, b, limit),
+        _ => precheck_general(a, b, limit),
     };
-    if let Some(t) = least_norm {
-        if t <= 1.0 {
+    match precheck {
+        Precheck::Separated(t) => return Ok(separated(t, Decision::CentreDirection)),
+        Precheck::Reached(t) => {
             return Ok(Intersection {
                 intersects: true,
                 margin: t,
                 decided_by: Decision::LeastNorm,
-            });
+            })
         }
+        Precheck::Open => {}
     }
+    let d = cb - ca;
     let g = hcat(ga, &(-gb));
     if let Some(t) = exact_scale(&g, &d, limit) {
         return Ok(Intersection {
@@ -170,50 +167,121 @@ pub fn intersection_margin(a: &Zonotope, b: &Zonotope) -> Result<f64> {
     min_scale(&hcat(a.generators(), &(-b.generators())), &d)
 }
 
-/// ||b||_inf for the least-norm solution b = G^T (G G^T)^-1 d, an upper bound on t*;
-/// `None` when G G^T is singular.
-fn least_norm_scale(g: &DMatrix<f64>, d: &DVector<f64>) -> Option<f64> {
-    let chol = (g * g.transpose()).cholesky()?;
-    let z = chol.solve(d);
-    let b = g.transpose() * z;
-    // The solve is exact only up to rounding: reject when the residual is not tiny.
-    let residual = (g * &b - d).norm();
-    if residual > 1e-9 * (1.0 + d.norm()) {
-        return None;
-    }
-    Some(b.amax())
+/// Outcome of the centre-direction and least-norm pre-checks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Precheck {
+    /// The centre difference separates the sets: this lower bound on t* exceeds the limit.
+    Separated(f64),
+    /// The least-norm solution reaches d with this ||b||_inf <= 1 (an upper bound on t*).
+    Reached(f64),
+    /// Neither.
+    Open,
 }
 
-/// [`least_norm_scale`] for [G_a, -G_b] in dimension `N`, without building the matrix or
-/// allocating: G G^T = sum_j g_j g_j^T is the same for g_j and -g_j, and so are |b_j| =
-/// |g_j^T z| and the residual sum_j (g_j^T z) g_j - d.
-fn least_norm_scale_fixed<const N: usize>(
-    ga: &DMatrix<f64>,
-    gb: &DMatrix<f64>,
-    d: &DVector<f64>,
-) -> Option<f64> {
-    let columns = || {
-        ga.column_iter()
-            .chain(gb.column_iter())
-            .map(|c| SVector::<f64, N>::from_iterator(c.iter().copied()))
+/// The pre-checks after the interval hull, any dimension: the centre difference d as the
+/// direction (|d|^2 / sum_j |g_j^T d| <= t*), then ||b||_inf for the least-norm solution
+/// b = G^T (G G^T)^-1 d of G b = d, G = [G_a, -G_b] (rejected when G G^T is singular or
+/// the residual is not tiny).
+fn precheck_general(a: &Zonotope, b: &Zonotope, limit: f64) -> Precheck {
+    let d = b.center() - a.center();
+    let (ga, gb) = (a.generators(), b.generators());
+    let width = |g: &DMatrix<f64>| -> f64 { g.column_iter().map(|c| c.dot(&d).abs()).sum() };
+    let dir_bound = ratio(d.norm_squared(), width(ga) + width(gb));
+    if dir_bound > limit {
+        return Precheck::Separated(dir_bound);
+    }
+    let g = hcat(ga, &(-gb));
+    let Some(chol) = (&g * g.transpose()).cholesky() else {
+        return Precheck::Open;
     };
-    let gram = columns().fold(SMatrix::<f64, N, N>::zeros(), |m, g| m + g * g.transpose());
-    let d = SVector::<f64, N>::from_iterator(d.iter().copied());
-    let z = gram.cholesky()?.solve(&d);
-    let (amax, reached) = columns().fold((0.0f64, SVector::<f64, N>::zeros()), |(m, r), g| {
-        let b = g.dot(&z);
-        (m.max(b.abs()), r + g * b)
-    });
-    if (reached - d).norm() > 1e-9 * (1.0 + d.norm()) {
+    let z = chol.solve(&d);
+    let beta = g.transpose() * z;
+    // The solve is exact only up to rounding: reject when the residual is not tiny.
+    if (&g * &beta - &d).norm() > RESIDUAL_TOLERANCE * (1.0 + d.norm()) {
+        return Precheck::Open;
+    }
+    match beta.amax() {
+        t if t <= 1.0 => Precheck::Reached(t),
+        _ => Precheck::Open,
+    }
+}
+
+/// Residual of the least-norm solution accepted by the pre-check, relative to 1 + ||d||.
+const RESIDUAL_TOLERANCE: f64 = 1e-9;
+
+/// [`precheck_general`] in dimension `N`, without building [G_a, -G_b] (G G^T = sum_j g_j
+/// g_j^T and |b_j| = |g_j^T z| are the same for g_j and -g_j). G G^T is the sum of the sets'
+/// cached Gram matrices ([`Zonotope::gram`]). The least-norm test runs first (one dot per
+/// generator, stopping at the first |b_j| > 1): when it reaches d, t* <= 1 and the centre
+/// direction could not separate, so its pass is skipped. The residual is G G^T z - d, plus
+/// an a-priori bound (e + N) eps trace(G G^T) ||z|| on how far the rounded Gram matrix is
+/// from the exact one, so that it bounds sum_j (g_j^T z) g_j - d as the general version
+/// measures it.
+fn precheck_fixed<const N: usize>(a: &Zonotope, b: &Zonotope, limit: f64) -> Precheck {
+    let (ca, cb) = (a.center().as_slice(), b.center().as_slice());
+    let d: [f64; N] = std::array::from_fn(|i| cb[i] - ca[i]);
+    let (gram_a, gram_b) = (a.gram(), b.gram());
+    let gram = SMatrix::<f64, N, N>::from_fn(|i, k| gram_a[(i, k)] + gram_b[(i, k)]);
+    let d_vec = SVector::<f64, N>::from(d);
+    if let Some(chol) = gram.cholesky() {
+        let z = chol.solve(&d_vec);
+        let e = a.num_generators() + b.num_generators();
+        let gram_rounding = (e + N) as f64 * f64::EPSILON * gram.trace() * z.norm();
+        let residual = (gram * z - d_vec).norm() + gram_rounding;
+        // Written so that a NaN in z (through the residual) leaves the test open.
+        if residual <= RESIDUAL_TOLERANCE * (1.0 + d_vec.norm()) {
+            let z: [f64; N] = z.into();
+            if let (Some((_, amax_a)), Some((_, amax_b))) =
+                (abs_dots(a, &z, 1.0), abs_dots(b, &z, 1.0))
+            {
+                return Precheck::Reached(amax_a.max(amax_b));
+            }
+        }
+    }
+    let width = |set| abs_dots(set, &d, f64::INFINITY).map_or(f64::INFINITY, |w| w.0);
+    let dir_bound = ratio(dot(&d, &d), width(a) + width(b));
+    if dir_bound > limit {
+        Precheck::Separated(dir_bound)
+    } else {
+        Precheck::Open
+    }
+}
+
+/// (sum_j |g_j^T v|, max_j |g_j^T v|) over the generators of `set`, two at a time into
+/// independent accumulators (the latency of one running sum, not the arithmetic, would bound
+/// the loop); `None` as soon as some |g_j^T v| exceeds `stop_above`.
+fn abs_dots<const N: usize>(set: &Zonotope, v: &[f64; N], stop_above: f64) -> Option<(f64, f64)> {
+    let mut pairs = set.generators().as_slice().chunks_exact(2 * N);
+    let (mut sum, mut max) = ([0.0f64; 2], [0.0f64; 2]);
+    let mut add = |lane: usize, c: &[f64]| {
+        let p = dot(c, v).abs();
+        sum[lane] += p;
+        max[lane] = if p > max[lane] { p } else { max[lane] };
+        p <= stop_above
+    };
+    for pair in &mut pairs {
+        let (c0, c1) = pair.split_at(N);
+        // Both lanes, then the test: `&` does not short-circuit.
+        if !(add(0, c0) & add(1, c1)) {
+            return None;
+        }
+    }
+    if !pairs.remainder().is_empty() && !add(0, pairs.remainder()) {
         return None;
     }
-    Some(amax)
+    Some((sum[0] + sum[1], max[0].max(max[1])))
+}
+
+/// The dot product of a generator slice with a fixed-size vector.
+#[inline]
+fn dot<const N: usize>(c: &[f64], v: &[f64; N]) -> f64 {
+    c.iter().zip(v).map(|(x, y)| x * y).sum()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::dvector;
+    use nalgebra::{dvector, DVector};
 
     fn unit_box(cx: f64, cy: f64) -> Zonotope {
         Zonotope::from_box(dvector![cx, cy], &dvector![1.0, 1.0]).unwrap()
@@ -228,7 +296,7 @@ mod tests {
     }
 
     #[test]
-    fn the_fixed_size_least_norm_agrees_with_the_general_one() {
+    fn the_fixed_size_prechecks_agree_with_the_general_ones() {
         let mut state = 7u64;
         let mut next = || {
             state = state
@@ -236,21 +304,37 @@ mod tests {
                 .wrapping_add(1_442_695_040_888_963_407);
             ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
         };
-        for (dim, na, nb) in [(2, 3, 4), (3, 5, 7), (3, 1, 2), (2, 1, 0)] {
-            let ga = DMatrix::from_fn(dim, na, |_, _| next());
-            let gb = DMatrix::from_fn(dim, nb, |_, _| next());
-            let d = DVector::from_fn(dim, |_, _| next());
-            let general = least_norm_scale(&hcat(&ga, &(-&gb)), &d);
-            let fixed = if dim == 2 {
-                least_norm_scale_fixed::<2>(&ga, &gb, &d)
-            } else {
-                least_norm_scale_fixed::<3>(&ga, &gb, &d)
-            };
-            match (general, fixed) {
-                (Some(x), Some(y)) => assert!((x - y).abs() <= 1e-9 * (1.0 + x), "{x} vs {y}"),
-                (x, y) => assert_eq!(x.is_some(), y.is_some(), "{dim}-D {na}+{nb}"),
+        let limit = 1.0 + MARGIN_TOLERANCE;
+        let mut outcomes = [0usize; 3];
+        for (dim, na, nb) in [(2, 3, 4), (3, 5, 7), (3, 20, 20), (3, 1, 2), (2, 1, 0)] {
+            for spread in [0.2, 1.0, 3.0] {
+                let mut random = |k: usize| {
+                    let c = DVector::from_fn(dim, |_, _| spread * next());
+                    Zonotope::new(c, DMatrix::from_fn(dim, k, |_, _| next())).unwrap()
+                };
+                let (a, b) = (random(na), random(nb));
+                let general = precheck_general(&a, &b, limit);
+                let fixed = if dim == 2 {
+                    precheck_fixed::<2>(&a, &b, limit)
+                } else {
+                    precheck_fixed::<3>(&a, &b, limit)
+                };
+                let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * (1.0 + x);
+                match (general, fixed) {
+                    (Precheck::Separated(x), Precheck::Separated(y)) => {
+                        assert!(close(x, y), "{x} vs {y}");
+                        outcomes[0] += 1;
+                    }
+                    (Precheck::Reached(x), Precheck::Reached(y)) => {
+                        assert!(close(x, y), "{x} vs {y}");
+                        outcomes[1] += 1;
+                    }
+                    (Precheck::Open, Precheck::Open) => outcomes[2] += 1,
+                    (x, y) => panic!("{dim}-D {na}+{nb}, spread {spread}: {x:?} vs {y:?}"),
+                }
             }
         }
+        assert!(outcomes.iter().all(|&k| k > 0), "{outcomes:?}");
     }
 
     #[test]

@@ -3,6 +3,8 @@
 //! F-radius. Geometry (area, volume, vertices), containment and order reduction live in their
 //! own modules as further `impl Zonotope` blocks.
 
+use std::sync::OnceLock;
+
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{check_dim, check_finite, EstimatorError, Result};
@@ -10,11 +12,31 @@ use crate::error::{check_dim, check_finite, EstimatorError, Result};
 /// A zonotope <c, G>: centre `c` (n) and generator matrix `G` (n x e), one generator per column.
 /// Units are those of the state it bounds (for the road-user state: m, m, m/s).
 ///
-/// The fields are private so that every zonotope is finite and has matching dimensions.
-#[derive(Debug, Clone, PartialEq)]
+/// The fields are private so that every zonotope is finite and has matching dimensions, and
+/// immutable, so that the cached Gram matrix G G^T stays that of `G`.
+#[derive(Clone)]
 pub struct Zonotope {
     c: DVector<f64>,
     g: DMatrix<f64>,
+    /// G G^T (n x n), computed on first use by the intersection pre-check.
+    gram: OnceLock<DMatrix<f64>>,
+}
+
+/// Equality of the sets' descriptions (c and G); the cache does not count.
+impl PartialEq for Zonotope {
+    fn eq(&self, other: &Self) -> bool {
+        self.c == other.c && self.g == other.g
+    }
+}
+
+/// c and G, as the derived implementation printed them before the cache.
+impl std::fmt::Debug for Zonotope {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Zonotope")
+            .field("c", &self.c)
+            .field("g", &self.g)
+            .finish()
+    }
 }
 
 /// The interval hull of a set: the smallest axis-aligned box [lo, hi] containing it.
@@ -50,7 +72,7 @@ impl Zonotope {
         }
         check_finite(c.iter(), "zonotope centre")?;
         check_finite(g.iter(), "zonotope generators")?;
-        Ok(Self { c, g })
+        Ok(Self::from_parts(c, g))
     }
 
     /// Builds a zonotope from a centre and generators given column by column (each of length n).
@@ -94,7 +116,16 @@ impl Zonotope {
     /// finite zonotopes are finite except on overflow, which `checked` catches at the API edge.
     pub(crate) fn from_parts(c: DVector<f64>, g: DMatrix<f64>) -> Self {
         debug_assert_eq!(c.len(), g.nrows());
-        Self { c, g }
+        Self {
+            c,
+            g,
+            gram: OnceLock::new(),
+        }
+    }
+
+    /// The Gram matrix G G^T = sum_j g_j g_j^T (n x n), computed once per zonotope.
+    pub(crate) fn gram(&self) -> &DMatrix<f64> {
+        self.gram.get_or_init(|| &self.g * self.g.transpose())
     }
 
     /// Fails with `NonFinite` when an operation overflowed.
@@ -228,6 +259,17 @@ mod tests {
     use super::*;
     use nalgebra::dmatrix;
     use nalgebra::dvector;
+
+    #[test]
+    fn the_gram_cache_is_g_g_transpose_and_invisible_to_eq_and_debug() {
+        let z = Zonotope::from_columns(&[1.0, 2.0], &[&[1.0, 2.0], &[3.0, -1.0]]).unwrap();
+        let fresh = z.clone();
+        assert_eq!(z.gram(), &dmatrix![10.0, -1.0; -1.0, 5.0]);
+        // One has its Gram matrix cached, the other not: still equal, printed alike.
+        assert_eq!(z, fresh);
+        assert_eq!(format!("{z:?}"), format!("{fresh:?}"));
+        assert_eq!(z.clone().gram(), z.gram());
+    }
 
     /// The 2-D zonotope of CORA's unit tests `test_zonotope_interval.m`,
     /// `test_zonotope_volume.m` and `test_zonotope_mtimes.m` (TUMcps/CORA, directory
