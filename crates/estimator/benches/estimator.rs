@@ -18,7 +18,7 @@ mod baseline {
 
 use std::hint::black_box;
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use nalgebra::{DMatrix, DVector};
 use v2xgw_estimator::{
     correct, fuse, intersection_margin, intersects, predict, Decision, FusionOptions,
@@ -135,6 +135,19 @@ fn intersection(c: &mut Criterion) {
             |bench| bench.iter(|| intersects(black_box(&a), black_box(b)).unwrap()),
         );
     }
+    // The same pair with the sets' Gram matrices not yet cached (fresh copies per call, made
+    // and dropped outside the timing).
+    let fresh = |z: &Zonotope| Zonotope::new(z.center().clone(), z.generators().clone()).unwrap();
+    c.bench_function(
+        "intersects, 3-D 20 + 20, least-norm pre-check, now, Gram matrices not cached",
+        |bench| {
+            bench.iter_batched_ref(
+                || (fresh(&a), fresh(&near)),
+                |(a, b)| intersects(a, b).unwrap(),
+                BatchSize::SmallInput,
+            )
+        },
+    );
     // Pairs the pre-checks cannot decide, near the boundary t* ~ 1: the whole test and the
     // margin to convergence, each as before the simplex (baseline) and now.
     for (dim, e) in [(3usize, 20usize), (3, 40), (3, 60), (4, 20), (6, 30)] {

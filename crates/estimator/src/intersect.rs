@@ -223,8 +223,11 @@ fn precheck_fixed<const N: usize>(a: &Zonotope, b: &Zonotope, limit: f64) -> Pre
     let (gram_a, gram_b) = (a.gram(), b.gram());
     let gram = SMatrix::<f64, N, N>::from_fn(|i, k| gram_a[(i, k)] + gram_b[(i, k)]);
     let d_vec = SVector::<f64, N>::from(d);
-    if let Some(chol) = gram.cholesky() {
-        let z = chol.solve(&d_vec);
+    // The closed-form inverse (one division) in place of a Cholesky solve (N square roots
+    // and 2 N divisions in one dependency chain): the residual test below catches a poor z
+    // either way.
+    if let Some(inverse) = gram.try_inverse() {
+        let z = inverse * d_vec;
         let e = a.num_generators() + b.num_generators();
         let gram_rounding = (e + N) as f64 * f64::EPSILON * gram.trace() * z.norm();
         let residual = (gram * z - d_vec).norm() + gram_rounding;

@@ -5,7 +5,7 @@
 
 use std::sync::OnceLock;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
 use crate::error::{check_dim, check_finite, EstimatorError, Result};
 
@@ -123,9 +123,15 @@ impl Zonotope {
         }
     }
 
-    /// The Gram matrix G G^T = sum_j g_j g_j^T (n x n), computed once per zonotope.
+    /// The Gram matrix G G^T = sum_j g_j g_j^T (n x n), computed once per zonotope (in 2-D
+    /// and 3-D by a fixed-size loop over the contiguous generator columns, several times
+    /// faster there than the general matrix product).
     pub(crate) fn gram(&self) -> &DMatrix<f64> {
-        self.gram.get_or_init(|| &self.g * self.g.transpose())
+        self.gram.get_or_init(|| match self.dim() {
+            2 => gram_fixed::<2>(&self.g),
+            3 => gram_fixed::<3>(&self.g),
+            _ => &self.g * self.g.transpose(),
+        })
     }
 
     /// Fails with `NonFinite` when an operation overflowed.
@@ -246,6 +252,16 @@ impl Zonotope {
     }
 }
 
+/// G G^T for a G with `N` rows.
+fn gram_fixed<const N: usize>(g: &DMatrix<f64>) -> DMatrix<f64> {
+    let gram = g
+        .as_slice()
+        .chunks_exact(N)
+        .map(SVector::<f64, N>::from_column_slice)
+        .fold(SMatrix::<f64, N, N>::zeros(), |m, c| m + c * c.transpose());
+    DMatrix::from_column_slice(N, N, gram.as_slice())
+}
+
 /// Horizontal concatenation [a b] of two matrices with the same number of rows.
 pub(crate) fn hcat(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
     let mut g = DMatrix::zeros(a.nrows(), a.ncols() + b.ncols());
@@ -269,6 +285,12 @@ mod tests {
         assert_eq!(z, fresh);
         assert_eq!(format!("{z:?}"), format!("{fresh:?}"));
         assert_eq!(z.clone().gram(), z.gram());
+        // The fixed-size (2-D, 3-D) and general paths agree with the matrix product.
+        for n in 1..=4 {
+            let g = DMatrix::from_fn(n, 7, |i, j| (i as f64 + 1.0) * (j as f64 - 3.0));
+            let z = Zonotope::new(DVector::zeros(n), g.clone()).unwrap();
+            assert!((z.gram() - &g * g.transpose()).amax() < 1e-12, "{n}-D");
+        }
     }
 
     /// The 2-D zonotope of CORA's unit tests `test_zonotope_interval.m`,
