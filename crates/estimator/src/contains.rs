@@ -1,5 +1,5 @@
-//! Point containment in a zonotope: exact facet enumeration in 2-D and 3-D
-//! ([`crate::facets`]), the LP of [`crate::lp`] otherwise.
+//! Point containment in a zonotope: exact facet enumeration in 2-D and 3-D with few
+//! generators ([`crate::facets`]), the LP of [`crate::lp`] otherwise.
 
 use nalgebra::DVector;
 
@@ -14,12 +14,13 @@ const EXACT_TOLERANCE: f64 = 1e-9;
 impl Zonotope {
     /// True when `p` lies in the zonotope, boundary included: p in <c, G> iff
     /// t* = min { ||beta||_inf : G beta = p - c } <= 1 (relative tolerance 1e-9 for the exact
-    /// 1-D, 2-D and 3-D tests, absolute 1e-6 on the LP's t* otherwise).
+    /// 1-D, 2-D and 3-D tests, absolute 1e-6 on the LP's t* otherwise, i.e. above 100
+    /// generators in 2-D and 24 in 3-D, and in other dimensions).
     ///
     /// A full-dimensional 2-D or 3-D zonotope is the intersection of the slabs
     /// |nu^T (x - c)| <= sum_j |nu^T g_j| over the normals nu of its facets, which is exact and
-    /// fast for moderate e; flat ones are handled the same way in coordinates of their span.
-    /// Other dimensions use the LP.
+    /// fast for few generators; flat ones are handled the same way in coordinates of their
+    /// span. More generators and other dimensions use the LP.
     pub fn contains(&self, p: &DVector<f64>) -> Result<bool> {
         check_dim("contains (point)", self.dim(), p.len())?;
         check_finite(p.iter(), "contains point")?;

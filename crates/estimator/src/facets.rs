@@ -33,10 +33,17 @@ pub(crate) fn facet_scale(g: &DMatrix<f64>, d: &DVector<f64>, stop_above: f64) -
 
 /// t* for any G with n <= 3 rows (flat sets included): [`facet_scale`] when G has full rank,
 /// otherwise the same enumeration in coordinates of range(G) ([`range_coordinates`], which
-/// also decides "d is not in the range": t* infinite). `None` only for n > 3 or too many
-/// generators.
+/// also decides "d is not in the range": t* infinite). `None` for n > 3 or more generators
+/// than the enumeration takes on in dimension n (flat or not: the LP handles flat sets as
+/// well, and range coordinates are not worth computing twice).
 pub(crate) fn exact_scale(g: &DMatrix<f64>, d: &DVector<f64>, stop_above: f64) -> Option<f64> {
-    if g.nrows() > 3 {
+    let most = match g.nrows() {
+        1 => usize::MAX,
+        2 => MAX_GENERATORS_2D,
+        3 => MAX_GENERATORS_3D,
+        _ => return None,
+    };
+    if g.ncols() > most {
         return None;
     }
     if d.iter().all(|v| *v == 0.0) {

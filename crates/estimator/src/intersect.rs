@@ -49,10 +49,11 @@ pub struct Intersection {
     /// True when the sets share a point (t* <= 1 up to [`MARGIN_TOLERANCE`]).
     pub intersects: bool,
     /// The margin t* (dimensionless). Exact for `FacetEnumeration` when the sets intersect;
-    /// for `Simplex` and `Lp` exact up to the gap of the certified bounds (normally rounding; when the
-    /// bounds straddle the limit, the lower bound); a lower bound (> 1) for the separating
-    /// tests; an upper bound (<= 1) for `LeastNorm`. Infinite when no scaling of the sets
-    /// makes them meet.
+    /// for `Simplex` and `Lp` exact up to the gap of the certified bounds (normally
+    /// rounding; when the bounds straddle the limit, the lower bound) when the sets
+    /// intersect, a lower bound (> 1) when they do not (the simplex stops at the first basis
+    /// that shows t* above the limit); a lower bound (> 1) for the separating tests; an upper
+    /// bound (<= 1) for `LeastNorm`. Infinite when no scaling of the sets makes them meet.
     pub margin: f64,
     /// The test that decided.
     pub decided_by: Decision,
@@ -106,7 +107,7 @@ pub fn intersects(a: &Zonotope, b: &Zonotope) -> Result<Intersection> {
     // margin merges sets that miss each other by a scaling of 1e-8.
     let (bounds, solver) = scale_bounds(&g, &d, Some(limit))?;
     let intersects = bounds.lower <= limit;
-    let margin = if intersects && bounds.upper > limit {
+    let margin = if bounds.upper.is_infinite() || (intersects && bounds.upper > limit) {
         bounds.lower
     } else {
         bounds.value()
@@ -449,6 +450,45 @@ mod tests {
         // Every 2-D path is exercised by this mix.
         assert_eq!(paths.len(), 4, "{paths:?}");
         assert!(!paths.contains_key(&Decision::Lp));
+    }
+
+    #[test]
+    fn flat_3d_sets_with_many_generators_go_to_the_simplex_in_their_plane() {
+        use rand::{rngs::StdRng, RngExt, SeedableRng};
+        let mut rng = StdRng::seed_from_u64(6);
+        let mut paths = std::collections::HashMap::new();
+        for _ in 0..100 {
+            // Sets in the plane z = 0 with 15 generators each (30 > the 3-D enumeration's
+            // 24), and their 2-D shadows.
+            let mut random = |spread: f64| {
+                let c = [rng.random_range(-spread..spread), 0.5, 0.0];
+                let gens: Vec<[f64; 3]> = (0..15)
+                    .map(|_| {
+                        [
+                            rng.random_range(-0.3..0.3),
+                            rng.random_range(-0.3..0.3),
+                            0.0,
+                        ]
+                    })
+                    .collect();
+                let cols: Vec<&[f64]> = gens.iter().map(|g| g.as_slice()).collect();
+                let flat = Zonotope::from_columns(&c, &cols).unwrap();
+                let shadow = flat.project(&[0, 1]).unwrap();
+                (flat, shadow)
+            };
+            let ((a, a2), (b, b2)) = (random(4.0), random(4.0));
+            let exact = margin_2d_by_duality(&a2, &b2);
+            let r = intersects(&a, &b).unwrap();
+            *paths.entry(r.decided_by).or_insert(0) += 1;
+            assert_eq!(r.intersects, exact <= 1.0, "exact {exact}, got {r:?}");
+            if r.decided_by == Decision::Simplex {
+                assert!(
+                    (r.margin - exact).abs() <= 1e-9 * (1.0 + exact),
+                    "{exact}: {r:?}"
+                );
+            }
+        }
+        assert!(paths.contains_key(&Decision::Simplex), "{paths:?}");
     }
 
     #[test]
