@@ -55,7 +55,8 @@ fn strips() -> Vec<Strip> {
 fn predict_correct(c: &mut Criterion) {
     let heading = HeadingInterval::new(0.3, 0.1).unwrap();
     let s = strips();
-    for e in [15, 20] {
+    // 60 generators is order 20 in 3-D, the bound the targets are stated for.
+    for e in [15, 20, 60] {
         let z = zonotope([0.0, 0.0, 10.0], e, 1, 0.2);
         c.bench_function(&format!("predict+correct 3 strips, {e} generators"), |b| {
             b.iter(|| {
@@ -77,31 +78,36 @@ fn predict_correct(c: &mut Criterion) {
 }
 
 fn fusion(c: &mut Criterion) {
-    let sets: Vec<Zonotope> = (0..3)
-        .map(|i| zonotope([0.1 * i as f64, 0.0, 10.0], 15, 10 + i, 0.3))
-        .collect();
     let options = FusionOptions::default();
-    // The baseline computes the same set (same weights, same arithmetic order per entry).
-    let now = fuse(&sets, &options).unwrap().set;
-    let before = baseline::fusion::fuse(&sets, 1e-6, None);
-    assert!((now.generators() - before.generators()).amax() < 1e-12);
-    c.bench_function("fuse 3 estimates (15 generators each), baseline", |b| {
-        b.iter(|| baseline::fusion::fuse(black_box(&sets), 1e-6, None))
-    });
-    c.bench_function("fuse 3 estimates + reduce to order 5, baseline", |b| {
-        b.iter(|| baseline::fusion::fuse(black_box(&sets), 1e-6, Some(5)))
-    });
-    c.bench_function(
-        "fuse 3 estimates (15 generators each), matrix weights",
-        |b| b.iter(|| fuse(black_box(&sets), &options).unwrap()),
-    );
     let reduced = FusionOptions {
         max_order: Some(5),
         ..options
     };
-    c.bench_function("fuse 3 estimates + reduce to order 5", |b| {
-        b.iter(|| fuse(black_box(&sets), &reduced).unwrap())
-    });
+    for e in [15, 60] {
+        let sets: Vec<Zonotope> = (0..3)
+            .map(|i| zonotope([0.1 * i as f64, 0.0, 10.0], e, 10 + i, 0.3))
+            .collect();
+        // The baseline computes the same set (same weights, same arithmetic order per entry).
+        let now = fuse(&sets, &options).unwrap().set;
+        let before = baseline::fusion::fuse(&sets, 1e-6, None);
+        assert!((now.generators() - before.generators()).amax() < 1e-12);
+        c.bench_function(
+            &format!("fuse 3 estimates ({e} generators each), baseline"),
+            |b| b.iter(|| baseline::fusion::fuse(black_box(&sets), 1e-6, None)),
+        );
+        c.bench_function(
+            &format!("fuse 3 estimates ({e} generators each) + reduce to order 5, baseline"),
+            |b| b.iter(|| baseline::fusion::fuse(black_box(&sets), 1e-6, Some(5))),
+        );
+        c.bench_function(
+            &format!("fuse 3 estimates ({e} generators each), matrix weights"),
+            |b| b.iter(|| fuse(black_box(&sets), &options).unwrap()),
+        );
+        c.bench_function(
+            &format!("fuse 3 estimates ({e} generators each) + reduce to order 5"),
+            |b| b.iter(|| fuse(black_box(&sets), &reduced).unwrap()),
+        );
+    }
 }
 
 /// A deterministic zonotope of dimension `c.len()` with `e` generators.

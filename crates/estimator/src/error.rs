@@ -68,7 +68,8 @@ pub(crate) fn check_finite<'a>(
     values: impl IntoIterator<Item = &'a f64>,
     what: &'static str,
 ) -> Result<()> {
-    if values.into_iter().all(|v| v.is_finite()) {
+    // A fold without early exit: it vectorises, and the values are almost always finite.
+    if values.into_iter().fold(true, |ok, v| ok & v.is_finite()) {
         Ok(())
     } else {
         Err(EstimatorError::NonFinite { what })

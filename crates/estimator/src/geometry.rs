@@ -68,8 +68,10 @@ impl Zonotope {
                 found: self.dim(),
             });
         }
-        let mut gens = upper_half_plane(self.generators(), 0, 1);
-        sort_by_angle(&mut gens);
+        let e = self.num_generators();
+        let (mut order, mut gens) = (vec![0; e], vec![[0.0; 2]; e]);
+        let k = angle_order(self.generators(), 0, 1, &mut order, &mut gens);
+        let gens = order[..k].iter().map(|&i| gens[i as usize]);
         // Merge parallel neighbours (same angle up to rounding).
         let mut merged: Vec<[f64; 2]> = Vec::with_capacity(gens.len());
         for g in gens {
@@ -108,91 +110,95 @@ impl Zonotope {
 }
 
 /// Area of the projection of <c, G> onto coordinates `r0`, `r1` (see [`Zonotope::area`]),
-/// without building the projection. Up to [`STACK_GENERATORS`] generators it works in a stack
-/// buffer (the fusion computes this for every input and result).
+/// without building the projection. Up to [`STACK_GENERATORS`] generators it works in stack
+/// buffers (the fusion computes this for every input and result).
 pub(crate) fn area_of_rows(g: &DMatrix<f64>, r0: usize, r1: usize) -> f64 {
-    if g.ncols() <= STACK_GENERATORS {
-        let mut buf = [(0.0, [0.0; 2]); STACK_GENERATORS];
-        let k = keyed_upper_half_plane(g, r0, r1, &mut buf);
-        area_of_keyed(&mut buf[..k])
+    let e = g.ncols();
+    if e <= STACK_GENERATORS {
+        let mut order = [0; STACK_GENERATORS];
+        let mut gens = [[0.0; 2]; STACK_GENERATORS];
+        area_in(g, r0, r1, &mut order[..e], &mut gens[..e])
     } else {
-        let mut buf = vec![(0.0, [0.0; 2]); g.ncols()];
-        let k = keyed_upper_half_plane(g, r0, r1, &mut buf);
-        area_of_keyed(&mut buf[..k])
+        area_in(g, r0, r1, &mut vec![0; e], &mut vec![[0.0; 2]; e])
     }
 }
 
 /// Generator counts [`area_of_rows`] handles without allocating.
 const STACK_GENERATORS: usize = 64;
 
-/// Writes the non-zero generators (rows `r0`, `r1`) turned into the upper half-plane, each
-/// with its pseudo-angle key (see [`sort_by_angle`]), to the front of `out`; returns how many.
-fn keyed_upper_half_plane(
+/// [`area_of_rows`] in the caller's buffers (one slot per generator):
+/// 4 sum_j det(g_1 + ... + g_{j-1}, g_j) over the generators sorted by angle.
+fn area_in(
     g: &DMatrix<f64>,
     r0: usize,
     r1: usize,
-    out: &mut [(f64, [f64; 2])],
-) -> usize {
-    let n = g.nrows();
-    let mut k = 0;
-    for c in g.as_slice().chunks_exact(n) {
-        let (x, y) = (c[r0], c[r1]);
-        if x == 0.0 && y == 0.0 {
-            continue;
-        }
-        let v = if y < 0.0 || (y == 0.0 && x < 0.0) {
-            [-x, -y]
-        } else {
-            [x, y]
-        };
-        out[k] = (-v[0] / (v[0].abs() + v[1]), v);
-        k += 1;
-    }
-    k
-}
-
-/// 4 sum_j det(g_1 + ... + g_{j-1}, g_j) over the generators sorted by their keys.
-fn area_of_keyed(gens: &mut [(f64, [f64; 2])]) -> f64 {
-    gens.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    order: &mut [u64],
+    gens: &mut [[f64; 2]],
+) -> f64 {
+    let k = angle_order(g, r0, r1, order, gens);
     let (mut px, mut py, mut sum) = (0.0, 0.0, 0.0);
-    for (_, g) in gens.iter() {
-        // det(prefix, g) >= 0 up to rounding for parallel generators.
-        sum += (px * g[1] - py * g[0]).max(0.0);
-        px += g[0];
-        py += g[1];
+    for &i in &order[..k] {
+        let v = gens[i as usize];
+        // det(prefix, v) >= 0 up to rounding for parallel generators.
+        sum += (px * v[1] - py * v[0]).max(0.0);
+        px += v[0];
+        py += v[1];
     }
     4.0 * sum
 }
 
-/// The non-zero generators in rows `r0`, `r1`, each turned into the upper half-plane
-/// (angle in [0, pi)); g and -g describe the same zonotope.
-fn upper_half_plane(g: &DMatrix<f64>, r0: usize, r1: usize) -> Vec<[f64; 2]> {
-    let n = g.nrows();
-    g.as_slice()
-        .chunks_exact(n)
-        .map(|c| [c[r0], c[r1]])
-        .filter(|g| g[0] != 0.0 || g[1] != 0.0)
-        .map(|g| {
-            if g[1] < 0.0 || (g[1] == 0.0 && g[0] < 0.0) {
-                [-g[0], -g[1]]
-            } else {
-                g
-            }
-        })
-        .collect()
+/// Writes every generator (rows `r0`, `r1`) turned into the upper half-plane (g and -g
+/// describe the same zonotope) to `gens`, and the indices of the non-zero ones, sorted by
+/// angle, to the front of `order`; returns how many are non-zero. Both buffers have one slot
+/// per generator.
+///
+/// The sort runs on integer keys alone: the angle key (see [`angle_key`]) with its low bits
+/// (as many as the generator count needs, 6 for 60) replaced by the generator's index. Only
+/// generators whose keys agree in all other bits, parallel to rounding, can swap places,
+/// which changes the area at rounding level and the vertices not at all (parallel neighbours
+/// are merged).
+fn angle_order(
+    g: &DMatrix<f64>,
+    r0: usize,
+    r1: usize,
+    order: &mut [u64],
+    gens: &mut [[f64; 2]],
+) -> usize {
+    let index_bits = usize::BITS - order.len().leading_zeros();
+    let index_mask = (1u64 << index_bits) - 1;
+    let mut k = 0;
+    // Branch-free: every key is written at `k`, which advances past the non-zero generators.
+    for (i, (c, v)) in g
+        .as_slice()
+        .chunks_exact(g.nrows())
+        .zip(gens.iter_mut())
+        .enumerate()
+    {
+        let (x, y) = (c[r0], c[r1]);
+        let s = if y < 0.0 || (y == 0.0 && x < 0.0) {
+            -1.0
+        } else {
+            1.0
+        };
+        *v = [s * x, s * y];
+        order[k.min(i)] = (angle_key(*v) & !index_mask) | i as u64;
+        k += usize::from(x != 0.0 || y != 0.0);
+    }
+    let order = &mut order[..k];
+    order.sort_unstable();
+    for key in order.iter_mut() {
+        *key &= index_mask;
+    }
+    k
 }
 
-/// Sorts upper-half-plane vectors by angle, with the pseudo-angle -x / (|x| + y), which grows
-/// monotonically from -1 (angle 0) to 1 (angle pi) and needs no trigonometry. Keys are
-/// computed once, not per comparison.
-fn sort_by_angle(gens: &mut Vec<[f64; 2]>) {
-    let mut keyed: Vec<(f64, [f64; 2])> = gens
-        .iter()
-        .map(|g| (-g[0] / (g[0].abs() + g[1]), *g))
-        .collect();
-    keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-    gens.clear();
-    gens.extend(keyed.into_iter().map(|(_, g)| g));
+/// A key that sorts upper-half-plane vectors by angle: the pseudo-angle -x / (|x| + y), which
+/// grows monotonically from -1 (angle 0) to 1 (angle pi) and needs no trigonometry, as bits
+/// whose unsigned order is the float's order (integer keys sort faster than float ones).
+fn angle_key(v: [f64; 2]) -> u64 {
+    let bits = (-v[0] / (v[0].abs() + v[1])).to_bits();
+    // Negative floats: all bits flipped; positive: the sign bit set.
+    bits ^ (((bits as i64) >> 63) as u64 | 1 << 63)
 }
 
 /// n choose k, saturating.
@@ -297,6 +303,17 @@ mod tests {
         assert_eq!(p.vertices_2d().unwrap(), vec![[1.0, 2.0]]);
     }
 
+    /// 4 sum_{i<j} |det(g_i, g_j)|, the definition the fast area must agree with.
+    fn pairwise_area(g: &DMatrix<f64>) -> f64 {
+        let mut sum = 0.0;
+        for i in 0..g.ncols() {
+            for j in (i + 1)..g.ncols() {
+                sum += (g[(0, i)] * g[(1, j)] - g[(1, i)] * g[(0, j)]).abs();
+            }
+        }
+        4.0 * sum
+    }
+
     #[test]
     fn fast_area_matches_the_pairwise_sum() {
         let z = Zonotope::from_columns(
@@ -311,14 +328,37 @@ mod tests {
             ],
         )
         .unwrap();
-        let g = z.generators();
-        let mut pairwise = 0.0;
-        for i in 0..g.ncols() {
-            for j in (i + 1)..g.ncols() {
-                pairwise += (g[(0, i)] * g[(1, j)] - g[(1, i)] * g[(0, j)]).abs();
+        assert!((z.area().unwrap() - pairwise_area(z.generators())).abs() < 1e-12);
+    }
+
+    #[test]
+    fn fast_area_matches_the_pairwise_sum_on_and_off_the_stack_buffers() {
+        // Counts below, at and above the stack buffers, with zero, repeated, negated and
+        // axis-parallel generators mixed in.
+        let mut state = 7u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for e in [1, 2, 63, STACK_GENERATORS, STACK_GENERATORS + 1, 300] {
+            let mut g = DMatrix::from_fn(2, e, |_, _| next());
+            for j in (0..e).step_by(7) {
+                g[(0, j)] = 0.0;
+                g[(1, j)] = if j % 2 == 0 { 0.0 } else { -1.5 };
             }
+            for j in (3..e).step_by(11) {
+                g[(0, j)] = -g[(0, j - 3)];
+                g[(1, j)] = -g[(1, j - 3)];
+            }
+            let z = Zonotope::new(dvector![1.0, -2.0], g.clone()).unwrap();
+            let (fast, exact) = (z.area().unwrap(), pairwise_area(&g));
+            assert!(
+                (fast - exact).abs() <= 1e-12 * exact.max(1.0),
+                "{e} generators: {fast} vs {exact}"
+            );
         }
-        assert!((z.area().unwrap() - 4.0 * pairwise).abs() < 1e-12);
     }
 
     #[test]

@@ -136,7 +136,7 @@ impl Zonotope {
 
     /// Fails with `NonFinite` when an operation overflowed.
     pub(crate) fn checked(self, what: &'static str) -> Result<Self> {
-        check_finite(self.c.iter().chain(self.g.iter()), what)?;
+        check_finite(self.c.as_slice().iter().chain(self.g.as_slice()), what)?;
         Ok(self)
     }
 
