@@ -429,14 +429,14 @@ fn fusion_tick(
     }
 }
 
-/// Runs scenarios until `min_steps` corrected steps are done, prints the figures and checks
-/// them.
+/// Runs scenarios until `min_steps` corrected steps and `min_steps` fused steps are done,
+/// prints the figures and checks them.
 fn run(seed: u64, min_steps: u64, duration: f64, gain: Gain) -> Stats {
     let mut rng = StdRng::seed_from_u64(seed);
     let mut stats = Stats::default();
     let start = Instant::now();
     let mut scenarios = 0;
-    while stats.corrected_steps < min_steps {
+    while stats.corrected_steps < min_steps || stats.fused_steps < min_steps {
         scenario(&mut rng, duration, gain, &mut stats);
         scenarios += 1;
     }
@@ -571,10 +571,10 @@ fn area_stays_bounded_over_a_short_run() {
 #[test]
 #[ignore = "long: run in release with --ignored"]
 fn monte_carlo_million_steps_is_sound() {
-    let design = run(2, 1_000_000, 30.0, Gain::FRadius);
-    assert!(design.corrected_steps >= 1_000_000);
-    let scaled = run(2, 1_000_000, 30.0, Gain::GeneratorScaled);
-    assert!(scaled.corrected_steps >= 1_000_000);
+    for gain in [Gain::FRadius, Gain::GeneratorScaled] {
+        let stats = run(2, 1_000_000, 30.0, gain);
+        assert!(stats.corrected_steps >= 1_000_000 && stats.fused_steps >= 1_000_000);
+    }
 }
 
 #[test]
