@@ -1,8 +1,11 @@
-//! v2xgw-codec against c-its-parser 2.4.2 on the exact bytes of `../shared/bench-messages/`.
+//! v2xgw-codec against c-its-parser 2.4.2 and asn1c 0.9.28 on the exact bytes of
+//! `../shared/bench-messages/`.
 //!
-//! Both decode to rasn types. c-its-parser's `decode` (its public entry point, no link headers)
-//! keeps CPM v2's containers as opaque bytes; v2xgw's `decode` decodes them too, so the CPM v2
-//! rows also show v2xgw with containers opaque (the generated type decoded by plain rasn).
+//! v2xgw and c-its-parser decode to rasn types, asn1c to its own C structures (released in
+//! the same call, as the other rows drop their values). c-its-parser's `decode` (its public
+//! entry point, no link headers) keeps CPM v2's containers as opaque bytes; v2xgw's `decode`
+//! decodes them too, so the CPM v2 rows also show v2xgw with containers opaque (the generated
+//! type decoded by plain rasn).
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -37,6 +40,14 @@ fn peer(c: &mut Criterion) {
         group.bench_function("c_its_parser_decode", |b| {
             b.iter(|| c_its_parser::de::decode(black_box(&bytes), c_its_parser::Headers::None))
         });
+        match v2xgw_peer_bench::asn1c_decoder(name) {
+            Some(asn1c) => {
+                assert!(asn1c(&bytes), "asn1c decodes {name}");
+                group.bench_function("asn1c_decode", |b| b.iter(|| asn1c(black_box(&bytes))));
+            }
+            None if name != "cpm2" => eprintln!("SKIP: asn1c rows (asn1c is not installed)"),
+            None => {}
+        }
         if name == "cpm2" {
             group.bench_function("v2xgw_decode_containers_opaque", |b| {
                 b.iter(|| {
