@@ -216,6 +216,8 @@ struct Stats {
     decisions: BTreeMap<String, u64>,
     groups_pure: u64,
     groups_total: u64,
+    /// Groups of several road users whose fused set misses one of their truths.
+    mixed_groups_missing_a_truth: u64,
 }
 
 fn area(z: &Zonotope) -> f64 {
@@ -317,6 +319,14 @@ fn scenario(rng: &mut StdRng, duration: f64, gain: Gain, stats: &mut Stats) {
     }
 }
 
+/// The fusion the tests run: `weights`, reduced to [`ORDER`].
+fn fusion_options(weights: FusionWeights) -> FusionOptions {
+    FusionOptions {
+        weights,
+        max_order: Some(ORDER),
+    }
+}
+
 /// Aligns every road user's tracks to `now`, fuses them with both weightings and checks
 /// containment; runs the association over all tracks for its statistics and checks that
 /// estimates of one road user always intersect.
@@ -355,22 +365,8 @@ fn fusion_tick(
             continue;
         }
         let x = truth.state();
-        let matrix = fuse(
-            &sets,
-            &FusionOptions {
-                weights: FusionWeights::default(),
-                max_order: Some(ORDER),
-            },
-        )
-        .unwrap();
-        let scalar = fuse(
-            &sets,
-            &FusionOptions {
-                weights: FusionWeights::Scalar,
-                max_order: Some(ORDER),
-            },
-        )
-        .unwrap();
+        let matrix = fuse(&sets, &fusion_options(FusionWeights::default())).unwrap();
+        let scalar = fuse(&sets, &fusion_options(FusionWeights::Scalar)).unwrap();
         let min_area = sets.iter().map(area).fold(f64::INFINITY, f64::min);
         stats.fused_steps += 1;
         if !matrix.set.contains(&x).unwrap() {
@@ -425,6 +421,22 @@ fn fusion_tick(
         stats.groups_total += 1;
         if g.members.iter().all(|&i| owner[i] == owner[g.members[0]]) {
             stats.groups_pure += 1;
+            continue;
+        }
+        // Road users whose sets meet share a group (a group that intersects is never split),
+        // but their fused set holds only the inputs' intersection, which need not hold every
+        // member's truth: measured, not asserted (the guarantee is per road user).
+        let sets: Vec<Zonotope> = g
+            .members
+            .iter()
+            .map(|&i| estimates[i].set.clone())
+            .collect();
+        let fused = fuse(&sets, &fusion_options(FusionWeights::default())).unwrap();
+        if g.members
+            .iter()
+            .any(|&i| !fused.set.contains(&users[owner[i]].state()).unwrap())
+        {
+            stats.mixed_groups_missing_a_truth += 1;
         }
     }
 }
@@ -449,7 +461,8 @@ fn run(seed: u64, min_steps: u64, duration: f64, gain: Gain) -> Stats {
          mean F-radius of the combination: matrix {:.4} vs scalar {:.4} (matrix larger {} times)\n\
          fallbacks to an input: matrix {} scalar {}\n\
          mean corrected area {:.3} m^2, max {:.1} m^2; true pairs not intersecting {}\n\
-         association: {} pairs, {:.1} % decided by pre-check, {} of {} groups pure\n\
+         association: {} pairs, {:.1} % decided by pre-check, {} of {} groups pure, \
+         {} mixed groups whose fused set misses a member's truth\n\
          intersection tests by deciding test: {}",
         start.elapsed().as_secs_f64(),
         stats.corrected_steps,
@@ -476,6 +489,7 @@ fn run(seed: u64, min_steps: u64, duration: f64, gain: Gain) -> Stats {
         100.0 * stats.pairs_prechecked as f64 / stats.pairs_tested.max(1) as f64,
         stats.groups_pure,
         stats.groups_total,
+        stats.mixed_groups_missing_a_truth,
         decision_shares(&stats.decisions),
     );
     assert_eq!(
