@@ -9,24 +9,17 @@
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use v2xgw::config;
 use v2xgw::pipeline::{Arrival, Pipeline};
-use v2xgw_codec::link::capture::{frame_payload, read_capture, C2P_UDP_PORT};
 use v2xgw_codec::link::{parse_datagram, Framing};
 use v2xgw_codec::{decode_with_port, view::view};
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 /// The capture's UDP payloads and their time stamps.
 fn datagrams() -> Vec<(i128, Vec<u8>)> {
-    let root = env!("CARGO_MANIFEST_DIR");
-    let bytes = std::fs::read(format!("{root}/fixtures/scenario/bench_10_objects.pcap"))
-        .expect("bench capture");
-    read_capture(&bytes)
-        .expect("pcap")
-        .iter()
-        .map(|f| {
-            let payload = frame_payload(f.link_type, &f.data, &[C2P_UDP_PORT])
-                .expect("frame")
-                .expect("UDP to 7943");
-            (f.time_unix_ns as i128, payload.bytes.to_vec())
-        })
+    common::capture_datagrams("fixtures/scenario/bench_10_objects.pcap")
+        .into_iter()
+        .map(|(time, bytes)| (time as i128, bytes))
         .collect()
 }
 
