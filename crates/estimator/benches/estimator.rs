@@ -30,19 +30,6 @@ const CAR: MotionBounds = MotionBounds {
     max_turn_rate: 0.6,
 };
 
-/// A deterministic 3-D zonotope with `e` generators around `c` (entries from a fixed LCG).
-fn zonotope(c: [f64; 3], e: usize, seed: u64, scale: f64) -> Zonotope {
-    let mut state = seed;
-    let mut next = || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    };
-    let g = DMatrix::from_fn(3, e, |_, _| scale * next());
-    Zonotope::new(DVector::from_column_slice(&c), g).unwrap()
-}
-
 fn strips() -> Vec<Strip> {
     let (ca, sa) = (0.6f64, 0.8f64);
     vec![
@@ -57,7 +44,7 @@ fn predict_correct(c: &mut Criterion) {
     let s = strips();
     // 60 generators is order 20 in 3-D, the bound the targets are stated for.
     for e in [15, 20, 60] {
-        let z = zonotope([0.0, 0.0, 10.0], e, 1, 0.2);
+        let z = zonotope(&[0.0, 0.0, 10.0], e, 1, 0.2);
         c.bench_function(&format!("predict+correct 3 strips, {e} generators"), |b| {
             b.iter(|| {
                 let p = predict(black_box(&z), &heading, 0.1, &CAR).unwrap();
@@ -85,7 +72,7 @@ fn fusion(c: &mut Criterion) {
     };
     for e in [15, 60] {
         let sets: Vec<Zonotope> = (0..3)
-            .map(|i| zonotope([0.1 * i as f64, 0.0, 10.0], e, 10 + i, 0.3))
+            .map(|i| zonotope(&[0.1 * i as f64, 0.0, 10.0], e, 10 + i, 0.3))
             .collect();
         // The baseline computes the same set (same weights, same arithmetic order per entry).
         let now = fuse(&sets, &options).unwrap().set;
@@ -110,8 +97,9 @@ fn fusion(c: &mut Criterion) {
     }
 }
 
-/// A deterministic zonotope of dimension `c.len()` with `e` generators.
-fn zonotope_nd(c: &[f64], e: usize, seed: u64, scale: f64) -> Zonotope {
+/// A deterministic zonotope of dimension `c.len()` with `e` generators around `c` (entries
+/// from a fixed LCG).
+fn zonotope(c: &[f64], e: usize, seed: u64, scale: f64) -> Zonotope {
     let mut state = seed;
     let mut next = || {
         state = state
@@ -124,9 +112,9 @@ fn zonotope_nd(c: &[f64], e: usize, seed: u64, scale: f64) -> Zonotope {
 }
 
 fn intersection(c: &mut Criterion) {
-    let a = zonotope([0.0, 0.0, 10.0], 20, 20, 0.3);
-    let far = zonotope([40.0, 0.0, 10.0], 20, 22, 0.3);
-    let near = zonotope([0.5, 0.2, 10.0], 20, 21, 0.3);
+    let a = zonotope(&[0.0, 0.0, 10.0], 20, 20, 0.3);
+    let far = zonotope(&[40.0, 0.0, 10.0], 20, 22, 0.3);
+    let near = zonotope(&[0.5, 0.2, 10.0], 20, 21, 0.3);
     for (what, b, decision) in [
         ("interval-hull", &far, Decision::IntervalHull),
         ("least-norm", &near, Decision::LeastNorm),
@@ -159,7 +147,7 @@ fn intersection(c: &mut Criterion) {
     for (dim, e) in [(3usize, 20usize), (3, 40), (3, 60), (4, 20), (6, 30)] {
         let mut centre = vec![0.0; dim];
         centre[dim - 1] = 10.0;
-        let a = zonotope_nd(&centre, e, 20, 0.3);
+        let a = zonotope(&centre, e, 20, 0.3);
         // Of the pairs along a diagonal that the baseline's pre-checks cannot decide, the one
         // with t* closest to 1.
         let hard = (1..400)
@@ -167,7 +155,7 @@ fn intersection(c: &mut Criterion) {
                 let mut cb = centre.clone();
                 cb[0] += 0.02 * k as f64;
                 cb[1] += 0.012 * k as f64;
-                zonotope_nd(&cb, e, 30 + k, 0.3)
+                zonotope(&cb, e, 30 + k, 0.3)
             })
             .filter_map(|b| {
                 let r = baseline::intersect::intersects(&a, &b).unwrap();
