@@ -335,15 +335,10 @@ mod tests {
     fn fast_area_matches_the_pairwise_sum_on_and_off_the_stack_buffers() {
         // Counts below, at and above the stack buffers, with zero, repeated, negated and
         // axis-parallel generators mixed in.
-        let mut state = 7u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        use rand::{rngs::StdRng, RngExt, SeedableRng};
+        let mut rng = StdRng::seed_from_u64(7);
         for e in [1, 2, 63, STACK_GENERATORS, STACK_GENERATORS + 1, 300] {
-            let mut g = DMatrix::from_fn(2, e, |_, _| next());
+            let mut g = DMatrix::from_fn(2, e, |_, _| rng.random_range(-1.0..1.0));
             for j in (0..e).step_by(7) {
                 g[(0, j)] = 0.0;
                 g[(1, j)] = if j % 2 == 0 { 0.0 } else { -1.5 };

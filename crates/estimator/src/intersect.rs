@@ -301,13 +301,9 @@ mod tests {
 
     #[test]
     fn the_fixed_size_prechecks_agree_with_the_general_ones() {
-        let mut state = 7u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        use rand::{rngs::StdRng, RngExt, SeedableRng};
+        let mut rng = StdRng::seed_from_u64(7);
+        let mut next = || rng.random_range(-1.0..1.0);
         let limit = 1.0 + MARGIN_TOLERANCE;
         let mut outcomes = [0usize; 3];
         for (dim, na, nb) in [(2, 3, 4), (3, 5, 7), (3, 20, 20), (3, 1, 2), (2, 1, 0)] {
