@@ -154,9 +154,9 @@ fn area_in(
 ///
 /// The sort runs on integer keys alone: the angle key (see [`angle_key`]) with its low bits
 /// (as many as the generator count needs, 6 for 60) replaced by the generator's index. Only
-/// generators whose keys agree in all other bits, parallel to rounding, can swap places,
-/// which changes the area at rounding level and the vertices not at all (parallel neighbours
-/// are merged).
+/// generators whose keys agree in all other bits can swap places: parallel to 2^-46 for 60
+/// generators, to 2^-41 for 2,000. That changes the area at rounding level, and the vertices
+/// not at all up to ~2,000 generators (parallel neighbours within 1e-12 are merged).
 fn angle_order(
     g: &DMatrix<f64>,
     r0: usize,
@@ -167,7 +167,8 @@ fn angle_order(
     let index_bits = usize::BITS - order.len().leading_zeros();
     let index_mask = (1u64 << index_bits) - 1;
     let mut k = 0;
-    // Branch-free: every key is written at `k`, which advances past the non-zero generators.
+    // Branch-free: every key is written at `k` (<= i), which advances past the non-zero
+    // generators.
     for (i, (c, v)) in g
         .as_slice()
         .chunks_exact(g.nrows())
@@ -181,7 +182,7 @@ fn angle_order(
             1.0
         };
         *v = [s * x, s * y];
-        order[k.min(i)] = (angle_key(*v) & !index_mask) | i as u64;
+        order[k] = (angle_key(*v) & !index_mask) | i as u64;
         k += usize::from(x != 0.0 || y != 0.0);
     }
     let order = &mut order[..k];
