@@ -4,23 +4,22 @@
 //! stage costs: link layers, facilities decode, SI view, and one publication step
 //! (prediction of every track, association, fusion, occupancy, ego frame).
 //!
-//! `cargo bench --bench pipeline`; datagrams/s = 250 / (time of `replay/all`).
+//! `cargo bench --bench pipeline`; datagrams/s = 250 / (time of `replay/all`, which feeds the
+//! captured frames as `v2xgw replay` does).
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use v2xgw::config;
-use v2xgw::pipeline::{Arrival, Pipeline};
+use v2xgw::pipeline::Pipeline;
+use v2xgw_codec::link::capture::{frame_payload, read_capture, CapturedFrame};
 use v2xgw_codec::link::{parse_datagram, Framing};
 use v2xgw_codec::{decode_with_port, view::view};
 
-#[path = "../tests/common/mod.rs"]
-mod common;
-
-/// The capture's UDP payloads and their time stamps.
-fn datagrams() -> Vec<(i128, Vec<u8>)> {
-    common::capture_datagrams("fixtures/scenario/bench_10_objects.pcap")
-        .into_iter()
-        .map(|(time, bytes)| (time as i128, bytes))
-        .collect()
+/// The capture's frames.
+fn frames() -> Vec<CapturedFrame> {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let bytes =
+        std::fs::read(format!("{root}/fixtures/scenario/bench_10_objects.pcap")).expect("capture");
+    read_capture(&bytes).expect("pcap")
 }
 
 fn config() -> config::Config {
@@ -30,35 +29,37 @@ fn config() -> config::Config {
     config::load(&path, &text).expect("valid config")
 }
 
-/// Feeds every datagram to `pipeline`.
-fn replay(pipeline: &mut Pipeline, datagrams: &[(i128, Vec<u8>)]) -> usize {
-    let mut published = 0;
-    for (time, bytes) in datagrams {
-        let ingested = pipeline.ingest(&Arrival {
-            input: Some(0),
-            framing: Framing::C2p,
-            received_unix_ns: *time,
-            source: None,
-            bytes,
-        });
-        published += ingested
-            .publications
-            .iter()
-            .map(|p| p.objects.len())
-            .sum::<usize>();
-    }
-    published
+/// Feeds every frame to `pipeline` as `v2xgw replay` does; returns the objects published.
+fn replay(pipeline: &mut Pipeline, frames: &[CapturedFrame]) -> usize {
+    frames
+        .iter()
+        .filter_map(|frame| pipeline.ingest_frame(frame))
+        .flat_map(|ingested| ingested.publications)
+        .map(|p| p.objects.len())
+        .sum()
 }
 
 fn bench(c: &mut Criterion) {
-    let datagrams = datagrams();
+    let frames = frames();
     let config = config();
+    let ports: Vec<u16> = Pipeline::new(&config)
+        .expect("pipeline")
+        .inputs()
+        .iter()
+        .map(|i| i.port)
+        .collect();
+    // The UDP payloads, for the stage benchmarks.
+    let datagrams: Vec<Vec<u8>> = frames
+        .iter()
+        .filter_map(|f| frame_payload(f.link_type, &f.data, &ports).ok().flatten())
+        .map(|p| p.bytes.to_vec())
+        .collect();
     let mut group = c.benchmark_group("replay");
     group.throughput(Throughput::Elements(datagrams.len() as u64));
     group.bench_function("all", |b| {
         b.iter_batched(
             || Pipeline::new(&config).expect("pipeline"),
-            |mut pipeline| replay(&mut pipeline, &datagrams),
+            |mut pipeline| replay(&mut pipeline, &frames),
             BatchSize::SmallInput,
         )
     });
@@ -66,7 +67,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             datagrams
                 .iter()
-                .filter_map(|(_, d)| parse_datagram(Framing::C2p, d).ok())
+                .filter_map(|d| parse_datagram(Framing::C2p, d).ok())
                 .count()
         })
     });
@@ -74,7 +75,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             datagrams
                 .iter()
-                .filter_map(|(_, d)| parse_datagram(Framing::C2p, d).ok())
+                .filter_map(|d| parse_datagram(Framing::C2p, d).ok())
                 .filter_map(|d| decode_with_port(d.pdu?, d.btp_port()).ok())
                 .count()
         })
@@ -83,7 +84,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             datagrams
                 .iter()
-                .filter_map(|(_, d)| parse_datagram(Framing::C2p, d).ok())
+                .filter_map(|d| parse_datagram(Framing::C2p, d).ok())
                 .filter_map(|d| decode_with_port(d.pdu?, d.btp_port()).ok())
                 .map(|m| view(&m).objects.len())
                 .sum::<usize>()
@@ -93,7 +94,7 @@ fn bench(c: &mut Criterion) {
 
     // One publication step with every track of the capture live (22 tracks, 11 road users).
     let mut loaded = Pipeline::new(&config).expect("pipeline");
-    replay(&mut loaded, &datagrams);
+    replay(&mut loaded, &frames);
     c.bench_function("publish_step", |b| {
         b.iter_batched(
             || loaded.clone(),

@@ -310,7 +310,7 @@ fn an_unclassified_object_class_must_bound_every_class() {
 /// The station type names, as the messages list them.
 const STATION_TYPE_NAMES: &str = "`unknown`, `pedestrian`, `cyclist`, `moped`, `motorcycle`, \
      `passenger_car`, `bus`, `light_truck`, `heavy_truck`, `trailer`, `special_vehicle`, \
-     `tram`, `light_vru_vehicle`, `animal`, `road_side_unit`";
+     `tram`, `light_vru_vehicle`, `animal`, `agricultural`, `road_side_unit`";
 
 #[test]
 fn a_bad_station_type_name_lists_the_etsi_names() {

@@ -17,16 +17,15 @@ use std::process::Command;
 
 use nalgebra::Vector3;
 use serde_json::Value;
-use v2xgw::pipeline::reports::{perceived_object, station_pose, PerceivedObject};
 use v2xgw_codec::link::c2p;
 use v2xgw_codec::link::capture::{frame_datagram, read_capture, C2P_UDP_PORT};
 use v2xgw_codec::link::geonet::extended;
 use v2xgw_codec::link::Framing;
-use v2xgw_codec::view::{self, GenerationTime, MessageView};
+use v2xgw_codec::view::{self, GenerationTime, MessageView, ObjectFrame};
 use v2xgw_codec::{decode_with_port, encode, MessageType};
 use v2xgw_frames::{
-    station_measurement, yaw_rad_from_heading_deg, Geodetic, LocalTangentFrame, Measurement,
-    SenderFrame, StationBounds, StationType, StripAxes,
+    measure_object, station_measurement, yaw_rad_from_heading_deg, Geodetic, LocalTangentFrame,
+    Measurement, SenderFrame, StationBounds, StationPose, StationType, StripAxes,
 };
 
 const SCENARIO: &str = "config/scenarios/occluded_crossing.toml";
@@ -524,7 +523,7 @@ fn every_cam_and_cpm_object_maps_to_strips_that_contain_the_truth() {
             "step {} station {} {:?}",
             step["step"], view.station_id, view.message
         );
-        let pose = station_pose(view, 0.0).unwrap();
+        let pose = StationPose::from_view(view, 0.0).unwrap();
         let sender =
             SenderFrame::resolve(&pose, &bounds.frame, bounds.for_type(pose.station_type)).unwrap();
         // The sender itself (CAMs, and a CPM v1 vehicle's originating container).
@@ -556,12 +555,12 @@ fn every_cam_and_cpm_object_maps_to_strips_that_contain_the_truth() {
         for object in &view.objects {
             let id = u64::from(object.object_id.unwrap());
             let user = by_name(ids[&id]);
-            // The daemon's own mapping of the codec's view onto the frames structs.
-            let (kind, m) = match perceived_object(object).unwrap() {
-                PerceivedObject::V1(o) => ("cpm v1 object", o.measure(&sender)),
-                PerceivedObject::V2(o) => ("cpm v2 object", o.measure(&sender)),
+            let kind = match object.frame {
+                ObjectFrame::SenderReferencePoint => "cpm v1 object",
+                ObjectFrame::EastNorthAtReference => "cpm v2 object",
             };
-            counted.check(kind, &format!("{what} object {id}"), &m.unwrap(), user);
+            let m = measure_object(object, &sender).unwrap();
+            counted.check(kind, &format!("{what} object {id}"), &m, user);
         }
     }
     println!(

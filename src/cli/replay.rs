@@ -9,11 +9,11 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
-use v2xgw_codec::link::capture::{frame_payload, read_capture, CapturedFrame, Carrier};
+use v2xgw_codec::link::capture::{read_capture, CapturedFrame};
 
 use v2xgw::outputs::ndjson::NdjsonSink;
 use v2xgw::outputs::object_json;
-use v2xgw::pipeline::{Arrival, Pipeline, Publication};
+use v2xgw::pipeline::{Pipeline, Publication};
 
 /// Arguments of `v2xgw replay`.
 #[derive(Debug, clap::Args)]
@@ -73,11 +73,15 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
     let progress = progress_bar(frames.len() as u64);
     let pacer = Pacer::new(args.speed, frames.first());
     let mut summary = Summary::default();
-    let ports: Vec<u16> = pipeline.inputs().iter().map(|i| i.port).collect();
     for frame in &frames {
         pacer.wait_for(frame);
-        for publication in replay_frame(&mut pipeline, &ports, frame, &mut summary) {
-            write(&mut sink, &publication, &mut summary)?;
+        match pipeline.ingest_frame(frame) {
+            Some(ingested) => {
+                for publication in &ingested.publications {
+                    write(&mut sink, publication, &mut summary)?;
+                }
+            }
+            None => summary.frames_not_obu += 1,
         }
         progress.inc(1);
     }
@@ -109,50 +113,6 @@ struct Summary {
     frames_not_obu: u64,
     publications: u64,
     objects: u64,
-}
-
-/// Feeds one captured frame to the pipeline (UDP datagrams to or from the inputs' `ports`);
-/// returns what fell due.
-fn replay_frame(
-    pipeline: &mut Pipeline,
-    ports: &[u16],
-    frame: &CapturedFrame,
-    summary: &mut Summary,
-) -> Vec<Publication> {
-    let payload = match frame_payload(frame.link_type, &frame.data, ports) {
-        Ok(Some(payload)) => payload,
-        Ok(None) => {
-            summary.frames_not_obu += 1;
-            return Vec::new();
-        }
-        Err(e) => {
-            pipeline.reject(format!("{}/{}", e.layer().name(), e.kind()));
-            return Vec::new();
-        }
-    };
-    let (input, framing, source) = match payload.carrier {
-        Carrier::Direct(framing) => (None, framing, None),
-        Carrier::Udp {
-            source,
-            destination_port,
-        } => {
-            let inputs = pipeline.inputs();
-            let index = inputs
-                .iter()
-                .position(|i| i.port == destination_port)
-                .or_else(|| inputs.iter().position(|i| i.port == source.port()))
-                .unwrap_or(0);
-            (Some(index), inputs[index].framing, Some(source))
-        }
-    };
-    let arrival = Arrival {
-        input,
-        framing,
-        received_unix_ns: i128::try_from(frame.time_unix_ns).unwrap_or(i128::MAX),
-        source,
-        bytes: payload.bytes,
-    };
-    pipeline.ingest(&arrival).publications
 }
 
 fn write(

@@ -309,7 +309,7 @@ fn station_types(c: &mut Checker, path: &KeyPath, types: &BTreeMap<String, Stati
         );
     }
     let names: Vec<String> = std::iter::once("default".to_owned())
-        .chain(StationType::ALL.iter().map(|t| t.name().to_owned()))
+        .chain(StationType::NAMED.iter().map(|t| t.name().to_owned()))
         .collect();
     for (name, bounds) in types {
         let path = path.key(name);
@@ -341,7 +341,7 @@ fn object_classes(c: &mut Checker, path: &KeyPath, classes: &BTreeMap<String, Ob
         c.against_spec(path.clone(), "no object class");
     }
     let names: Vec<String> = std::iter::once("default".to_owned())
-        .chain(StationType::ALL.iter().map(|t| t.name().to_owned()))
+        .chain(StationType::NAMED.iter().map(|t| t.name().to_owned()))
         .collect();
     for (name, class) in classes {
         let path = path.key(name);

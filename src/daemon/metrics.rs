@@ -54,9 +54,9 @@ pub fn received(input: &str) {
 /// Counts a datagram's outcome.
 pub fn outcome(outcome: &Outcome) {
     match outcome {
-        Outcome::Decoded(kind) => counter!(DECODED, "type" => *kind).increment(1),
-        Outcome::Rejected(reason) => counter!(REJECTED, "reason" => reason.clone()).increment(1),
-        Outcome::Dropped(reason) => counter!(DROPPED, "reason" => reason.clone()).increment(1),
+        Outcome::Decoded(kind) => counter!(DECODED, "type" => kind.as_str()).increment(1),
+        Outcome::Rejected(_) => counter!(REJECTED, "reason" => outcome.label()).increment(1),
+        Outcome::Dropped(_) => counter!(DROPPED, "reason" => outcome.label()).increment(1),
     }
 }
 

@@ -19,6 +19,8 @@ use tokio::signal::unix::{signal, SignalKind};
 use tracing::{info, warn};
 
 use crate::config::Config;
+use crate::pipeline::accounting::Outcome;
+use crate::pipeline::reasons::DropReason;
 use crate::pipeline::Pipeline;
 use worker::{Event, Outputs};
 
@@ -128,9 +130,7 @@ async fn receive(
         match events.try_send(event) {
             Ok(()) => {}
             Err(TrySendError::Full(_)) => {
-                metrics::outcome(&crate::pipeline::accounting::Outcome::Dropped(
-                    "queue_full".into(),
-                ));
+                metrics::outcome(&Outcome::Dropped(DropReason::QueueFull));
                 warn!(input = name.as_str(), "queue full: datagram dropped");
             }
             Err(TrySendError::Disconnected(_)) => return,

@@ -1,7 +1,7 @@
 //! The pipeline thread: takes events from the bounded queue in order, runs the pipeline,
 //! publishes (NDJSON and planner datagrams), and publishes on its own when the input is quiet.
 
-use std::net::{SocketAddr, UdpSocket};
+use std::net::SocketAddr;
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
@@ -12,6 +12,7 @@ use super::metrics;
 use crate::config::Config;
 use crate::outputs::ndjson::NdjsonSink;
 use crate::outputs::object_json;
+use crate::outputs::planner::PlannerSender;
 use crate::pipeline::settings::PUBLISH_PERIOD_MS;
 use crate::pipeline::{Arrival, Pipeline, Publication};
 
@@ -39,7 +40,7 @@ pub enum Event {
 /// The publishers.
 pub struct Outputs {
     ndjson: NdjsonSink,
-    planner: Option<(UdpSocket, SocketAddr)>,
+    planner: Option<PlannerSender>,
 }
 
 impl Outputs {
@@ -47,20 +48,12 @@ impl Outputs {
     pub fn open(config: &Config) -> anyhow::Result<Self> {
         let ndjson = NdjsonSink::open(&config.outputs.ndjson, config.outputs.rotate_bytes)
             .with_context(|| format!("outputs.ndjson `{}`", config.outputs.ndjson))?;
-        let planner = match &config.outputs.planner {
-            Some(address) => {
-                let target: SocketAddr = address
-                    .parse()
-                    .with_context(|| format!("outputs.planner `{address}`"))?;
-                let local: SocketAddr = if target.is_ipv4() {
-                    "0.0.0.0:0".parse()?
-                } else {
-                    "[::]:0".parse()?
-                };
-                Some((UdpSocket::bind(local)?, target))
-            }
-            None => None,
-        };
+        let planner = config
+            .outputs
+            .planner
+            .as_deref()
+            .map(PlannerSender::open)
+            .transpose()?;
         Ok(Self { ndjson, planner })
     }
 
@@ -70,10 +63,10 @@ impl Outputs {
             if let Err(e) = self.ndjson.write_line(&json) {
                 warn!(error = %e, "NDJSON output failed");
             }
-            if let Some((socket, target)) = &self.planner {
-                if let Err(e) = socket.send_to(json.as_bytes(), target) {
+            if let Some(planner) = &self.planner {
+                if let Err(e) = planner.send(&json) {
                     metrics::planner_error();
-                    warn!(error = %e, %target, "planner datagram not sent");
+                    warn!(error = %e, target = %planner.target(), "planner datagram not sent");
                 }
             }
         }

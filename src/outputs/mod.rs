@@ -3,6 +3,7 @@
 //! `docs/fused-object.schema.json`).
 
 pub mod ndjson;
+pub mod planner;
 
 use crate::pipeline::publish::FusedObject;
 

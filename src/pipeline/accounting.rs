@@ -6,15 +6,28 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use super::reasons::{Decoded, DropReason, Rejection};
+
 /// How one datagram ended.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Outcome {
-    /// Decoded and used; the message type (`cam`, `cpm_v1`, `cpm_v2`, `denm`, `nav`).
-    Decoded(&'static str),
-    /// Malformed or not decodable: `layer/kind`, e.g. `gn/truncated`, `facilities/out_of_range`.
-    Rejected(String),
-    /// Well-formed but not used: `stale`, `future`, `source_not_allowed`, `queue_full`, ...
-    Dropped(String),
+    /// Decoded and used.
+    Decoded(Decoded),
+    /// Malformed or not decodable at some layer.
+    Rejected(Rejection),
+    /// Well-formed but not used.
+    Dropped(DropReason),
+}
+
+impl Outcome {
+    /// The counter label of the outcome (`cam`, `gn_basic/truncated`, `stale`, ...).
+    pub fn label(&self) -> String {
+        match self {
+            Outcome::Decoded(kind) => kind.as_str().to_owned(),
+            Outcome::Rejected(rejection) => rejection.label(),
+            Outcome::Dropped(reason) => reason.label().into_owned(),
+        }
+    }
 }
 
 /// Counts per outcome, and per object of perception messages.
@@ -40,17 +53,20 @@ impl Accounting {
     /// Counts one datagram's outcome.
     pub fn count(&mut self, outcome: &Outcome) {
         self.datagrams_in += 1;
-        let (map, key) = match outcome {
-            Outcome::Decoded(kind) => (&mut self.decoded, *kind),
-            Outcome::Rejected(reason) => (&mut self.rejected, reason.as_str()),
-            Outcome::Dropped(reason) => (&mut self.dropped, reason.as_str()),
+        let map = match outcome {
+            Outcome::Decoded(_) => &mut self.decoded,
+            Outcome::Rejected(_) => &mut self.rejected,
+            Outcome::Dropped(_) => &mut self.dropped,
         };
-        *map.entry(key.to_owned()).or_default() += 1;
+        *map.entry(outcome.label()).or_default() += 1;
     }
 
     /// Counts an object that was dropped for `reason`.
-    pub fn drop_object(&mut self, reason: &str) {
-        *self.objects_dropped.entry(reason.to_owned()).or_default() += 1;
+    pub fn drop_object(&mut self, reason: DropReason) {
+        *self
+            .objects_dropped
+            .entry(reason.label().into_owned())
+            .or_default() += 1;
     }
 
     /// Whether every datagram is accounted for: in == decoded + rejected + dropped, and every
@@ -65,22 +81,26 @@ impl Accounting {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use v2xgw_its::MessageType;
 
     #[test]
     fn outcomes_add_up() {
         let mut a = Accounting::default();
-        a.count(&Outcome::Decoded("cam"));
-        a.count(&Outcome::Decoded("cam"));
-        a.count(&Outcome::Rejected("gn/truncated".into()));
-        a.count(&Outcome::Dropped("stale".into()));
+        a.count(&Outcome::Decoded(Decoded::Message(MessageType::Cam)));
+        a.count(&Outcome::Decoded(Decoded::Message(MessageType::Cam)));
+        a.count(&Outcome::Rejected(Rejection {
+            layer: "gn_basic",
+            kind: "truncated",
+        }));
+        a.count(&Outcome::Dropped(DropReason::Stale));
         assert_eq!(a.datagrams_in, 4);
         assert_eq!(a.decoded["cam"], 2);
-        assert_eq!(a.rejected["gn/truncated"], 1);
+        assert_eq!(a.rejected["gn_basic/truncated"], 1);
         assert!(a.balances());
         a.objects_in = 2;
         a.objects_tracked = 1;
         assert!(!a.balances());
-        a.drop_object("no_object_id");
+        a.drop_object(DropReason::NoObjectId);
         assert!(a.balances());
     }
 }

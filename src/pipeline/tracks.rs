@@ -7,7 +7,8 @@ use nalgebra::DVector;
 use v2xgw_estimator::{
     HeadingInterval, Measurement as EstimatorMeasurement, Strip, Track, TrackConfig, TrackKey,
 };
-use v2xgw_frames::{LengthInterval, Measurement, StationType};
+use v2xgw_frames::{LengthInterval, Measurement};
+use v2xgw_its::StationType;
 
 /// Object id of a station's own track (its CAM), beside the 0..65535 of perceived objects.
 pub const STATION_ITSELF: u64 = 1 << 32;
@@ -56,7 +57,7 @@ pub enum NotTracked {
 
 impl NotTracked {
     /// The counter name.
-    pub fn reason(&self) -> &'static str {
+    pub fn as_str(&self) -> &'static str {
         match self {
             NotTracked::OutOfOrder => "out_of_order",
             NotTracked::MaxObjects => "max_objects",

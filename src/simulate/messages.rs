@@ -189,11 +189,12 @@ fn v1_class(class: StationType) -> cpm1::ObjectClassClass {
         Trailer => vehicle(7),
         SpecialVehicle => vehicle(8),
         Tram => vehicle(9),
+        Agricultural => vehicle(11),
         Animal => cpm1::ObjectClassClass::animal(cpm1::AnimalSubclass::new(
             cpm1::AnimalSubclassType(0),
             cpm1::ClassConfidence(90),
         )),
-        Unknown | RoadSideUnit => vehicle(0),
+        Unknown | RoadSideUnit | Other(_) => vehicle(0),
     }
 }
 

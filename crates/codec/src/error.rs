@@ -4,40 +4,9 @@
 //! decoding), the field path where rasn stopped, and what was wrong. Each failure class is its
 //! own variant so callers can count them by kind.
 
-use std::fmt;
-
 use rasn::error::{DecodeErrorKind, EncodeError as RasnEncodeError};
 
-/// The facilities message a decoder was working on when it failed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-pub enum MessageType {
-    /// Cooperative Awareness Message, EN 302 637-2 V1.4.1.
-    Cam,
-    /// Collective Perception Message, TR 103 562 V2.1.1 (pre-standard, "v1").
-    CpmV1,
-    /// Collective Perception Message, TS 103 324 V2.1.1 ("v2").
-    CpmV2,
-    /// Decentralized Environmental Notification Message, EN 302 637-3 V1.3.1.
-    Denm,
-}
-
-impl MessageType {
-    /// The short name used in logs, metrics and JSON ("CAM", "CPMv1", ...).
-    pub fn name(self) -> &'static str {
-        match self {
-            MessageType::Cam => "CAM",
-            MessageType::CpmV1 => "CPMv1",
-            MessageType::CpmV2 => "CPMv2",
-            MessageType::Denm => "DENM",
-        }
-    }
-}
-
-impl fmt::Display for MessageType {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
+pub use v2xgw_its::MessageType;
 
 /// Why a facilities PDU could not be decoded.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

@@ -47,7 +47,7 @@ pub use fusion::{
 pub use heading::{wrap_angle, HeadingInterval};
 pub use intersect::{intersection_margin, intersects, Decision, Intersection};
 pub use lp::MARGIN_TOLERANCE;
-pub use occupancy::{occupancy, Footprint};
+pub use occupancy::{occupancy, Footprint, LengthInterval};
 pub use predict::{predict, process_noise, transition, MotionBounds, STATE_DIM};
 pub use strip::{correct, correct_with, Correction, Gain, Inconsistency, Strip};
 pub use track::{align, latest_time, Measurement, Track, TrackConfig, TrackKey, UpdateReport};

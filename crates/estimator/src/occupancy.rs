@@ -8,26 +8,66 @@ use crate::fusion::POSITION_COORDS;
 use crate::heading::HeadingInterval;
 use crate::zonotope::Zonotope;
 
-/// A road user's footprint: nominal length and width (m) with bounds on their error (m), so
-/// the true length is in [length - length_bound, length + length_bound] (same for width).
+/// A closed interval `[lo_m, hi_m]` of a length, metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LengthInterval {
+    /// Lower bound, metres (>= 0).
+    pub lo_m: f64,
+    /// Upper bound, metres.
+    pub hi_m: f64,
+}
+
+impl LengthInterval {
+    /// `value ± bound`, clamped at zero.
+    pub fn around(value_m: f64, bound_m: f64) -> Self {
+        Self {
+            lo_m: (value_m - bound_m).max(0.0),
+            hi_m: value_m + bound_m,
+        }
+    }
+
+    /// Midpoint, metres.
+    pub fn mid_m(&self) -> f64 {
+        0.5 * (self.lo_m + self.hi_m)
+    }
+
+    /// Half-width, metres.
+    pub fn half_m(&self) -> f64 {
+        0.5 * (self.hi_m - self.lo_m)
+    }
+
+    /// Whether `value_m` lies in the interval.
+    pub fn contains(&self, value_m: f64) -> bool {
+        value_m >= self.lo_m && value_m <= self.hi_m
+    }
+
+    /// Whether the two intervals share a value.
+    pub fn meets(&self, other: &LengthInterval) -> bool {
+        self.lo_m <= other.hi_m && other.lo_m <= self.hi_m
+    }
+}
+
+/// A road user's footprint: bounds on its length (along the heading) and width (across it).
 /// The reference point is the centre of the box.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Footprint {
-    /// Nominal length along the heading, m (>= 0).
-    pub length: f64,
-    /// Nominal width across the heading, m (>= 0).
-    pub width: f64,
-    /// Bound on the length error, m (>= 0).
-    pub length_bound: f64,
-    /// Bound on the width error, m (>= 0).
-    pub width_bound: f64,
+    /// Length interval, metres.
+    pub length: LengthInterval,
+    /// Width interval, metres.
+    pub width: LengthInterval,
 }
 
 impl Footprint {
-    /// Half-extents (m) of the largest box the bounds allow: ((l + dl) / 2, (w + dw) / 2).
-    /// Every smaller box with the same centre and axes lies inside it.
+    /// Half-extents (m) of the largest box the bounds allow: (hi_length / 2, hi_width / 2),
+    /// computed as (mid + half) / 2. Every smaller box with the same centre and axes lies
+    /// inside it.
     fn half_extents(&self) -> Result<(f64, f64)> {
-        let v = [self.length, self.width, self.length_bound, self.width_bound];
+        let v = [
+            self.length.mid_m(),
+            self.width.mid_m(),
+            self.length.half_m(),
+            self.width.half_m(),
+        ];
         check_finite(v.iter(), "footprint")?;
         if v.iter().any(|x| *x < 0.0) {
             return Err(EstimatorError::InvalidParameter {
@@ -35,10 +75,7 @@ impl Footprint {
                 reason: "sizes and bounds must be >= 0",
             });
         }
-        Ok((
-            0.5 * (self.length + self.length_bound),
-            0.5 * (self.width + self.width_bound),
-        ))
+        Ok((0.5 * (v[0] + v[2]), 0.5 * (v[1] + v[3])))
     }
 }
 
@@ -82,10 +119,14 @@ mod tests {
     use nalgebra::dvector;
 
     const TRUCK: Footprint = Footprint {
-        length: 11.7,
-        width: 2.4,
-        length_bound: 0.0,
-        width_bound: 0.0,
+        length: LengthInterval {
+            lo_m: 11.7,
+            hi_m: 11.7,
+        },
+        width: LengthInterval {
+            lo_m: 2.4,
+            hi_m: 2.4,
+        },
     };
 
     #[test]
@@ -117,14 +158,18 @@ mod tests {
     fn size_bounds_grow_the_box() {
         let p = Zonotope::point(dvector![0.0, 0.0]).unwrap();
         let f = Footprint {
-            length: 4.0,
-            width: 2.0,
-            length_bound: 0.5,
-            width_bound: 0.2,
+            length: LengthInterval::around(4.0, 0.5),
+            width: LengthInterval::around(2.0, 0.2),
         };
         let o = occupancy(&p, &f, &HeadingInterval::new(0.0, 0.0).unwrap()).unwrap();
         assert!((o.area().unwrap() - 4.5 * 2.2).abs() < 1e-9);
-        let bad = Footprint { length: -1.0, ..f };
+        let bad = Footprint {
+            length: LengthInterval {
+                lo_m: 2.0,
+                hi_m: 1.0,
+            },
+            ..f
+        };
         assert!(occupancy(&p, &bad, &HeadingInterval::unknown()).is_err());
     }
 }

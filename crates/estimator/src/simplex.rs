@@ -95,7 +95,7 @@ const DUAL_TOLERANCE: f64 = 1e-13;
 
 /// Where a column sits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Status {
+enum BoundStatus {
     /// In the basis.
     Basic,
     /// Nonbasic at gamma_j = -1.
@@ -104,13 +104,13 @@ enum Status {
     Upper,
 }
 
-impl Status {
+impl BoundStatus {
     /// The value of a nonbasic gamma.
     fn value(self) -> f64 {
         match self {
-            Status::Lower => -1.0,
-            Status::Upper => 1.0,
-            Status::Basic => 0.0,
+            BoundStatus::Lower => -1.0,
+            BoundStatus::Upper => 1.0,
+            BoundStatus::Basic => 0.0,
         }
     }
 }
@@ -127,7 +127,7 @@ struct DualSimplex<'a> {
     d_norm: f64,
     /// ||g_j||.
     norms: Vec<f64>,
-    status: Vec<Status>,
+    status: Vec<BoundStatus>,
     /// basis[i] for i in 1..n: the generator at basis position i (basis[0] is unused: s).
     basis: Vec<usize>,
     /// B^-1, column-major n x n (B's column 0 is -d).
@@ -170,7 +170,7 @@ impl<'a> DualSimplex<'a> {
         // Squared norm of each generator's projection onto span(q).
         let mut projected = vec![0.0; e];
         let mut basis = vec![usize::MAX; n];
-        let mut status = vec![Status::Upper; e];
+        let mut status = vec![BoundStatus::Upper; e];
         for slot in basis.iter_mut().skip(1) {
             let last = q.last().expect("q starts with d");
             for (p, c) in projected.iter_mut().zip(g_slice.chunks_exact(n)) {
@@ -178,7 +178,7 @@ impl<'a> DualSimplex<'a> {
                 *p += dot * dot;
             }
             let (j, remainder) = (0..e)
-                .filter(|&j| status[j] != Status::Basic)
+                .filter(|&j| status[j] != BoundStatus::Basic)
                 .map(|j| (j, norms[j] * norms[j] - projected[j]))
                 .max_by(|a, b| a.1.total_cmp(&b.1))?;
             if remainder <= (PIVOT_TOLERANCE * norms[j]).powi(2) || norms[j] == 0.0 {
@@ -196,7 +196,7 @@ impl<'a> DualSimplex<'a> {
             v.iter_mut().for_each(|a| *a /= norm);
             q.push(v);
             *slot = j;
-            status[j] = Status::Basic;
+            status[j] = BoundStatus::Basic;
         }
         Some(Self {
             n,
@@ -276,7 +276,7 @@ impl<'a> DualSimplex<'a> {
         let rhs = &mut self.rhs;
         rhs.fill(0.0);
         for (j, c) in self.g.chunks_exact(n).enumerate() {
-            if self.status[j] == Status::Basic {
+            if self.status[j] == BoundStatus::Basic {
                 self.reduced[j] = 0.0;
                 continue;
             }
@@ -285,9 +285,9 @@ impl<'a> DualSimplex<'a> {
             // Minimising -s: a positive reduced cost wants gamma_j at its lower bound.
             let zero = DUAL_TOLERANCE * y_norm * self.norms[j];
             if r > zero {
-                self.status[j] = Status::Lower;
+                self.status[j] = BoundStatus::Lower;
             } else if r < -zero {
-                self.status[j] = Status::Upper;
+                self.status[j] = BoundStatus::Upper;
             }
             let v = self.status[j].value();
             rhs.iter_mut().zip(c).for_each(|(a, b)| *a -= v * b);
@@ -322,7 +322,7 @@ impl<'a> DualSimplex<'a> {
         self.breakpoints.clear();
         for (j, c) in self.g.chunks_exact(n).enumerate() {
             let status = self.status[j];
-            if status == Status::Basic {
+            if status == BoundStatus::Basic {
                 continue;
             }
             let alpha: f64 = c.iter().zip(&rho).map(|(a, b)| a * b).sum();
@@ -359,18 +359,18 @@ impl<'a> DualSimplex<'a> {
     fn pivot(&mut self, p: usize, q: usize, passed: usize) {
         for &(_, _, j) in &self.breakpoints[..passed] {
             self.status[j] = match self.status[j] {
-                Status::Lower => Status::Upper,
-                Status::Upper => Status::Lower,
-                Status::Basic => Status::Basic,
+                BoundStatus::Lower => BoundStatus::Upper,
+                BoundStatus::Upper => BoundStatus::Lower,
+                BoundStatus::Basic => BoundStatus::Basic,
             };
         }
         let leaving = self.basis[p];
         self.status[leaving] = if self.x_b[p] > 0.0 {
-            Status::Upper
+            BoundStatus::Upper
         } else {
-            Status::Lower
+            BoundStatus::Lower
         };
-        self.status[q] = Status::Basic;
+        self.status[q] = BoundStatus::Basic;
         self.basis[p] = q;
     }
 

@@ -4,7 +4,7 @@ use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use v2xgw_estimator::{
     correct, correct_with, fuse, intersects, occupancy, predict, Footprint, FusionOptions,
-    FusionWeights, Gain, HeadingInterval, MotionBounds, Strip, Zonotope,
+    FusionWeights, Gain, HeadingInterval, LengthInterval, MotionBounds, Strip, Zonotope,
 };
 
 /// A random zonotope in `n` dimensions with 1..=max_gens generators, entries in [-2, 2],
@@ -185,7 +185,10 @@ proptest! {
         fractions in (-1.0..=1.0f64, -1.0..=1.0f64, -1.0..=1.0f64, -1.0..=1.0f64),
     ) {
         let (length, width, length_bound, width_bound) = size;
-        let fp = Footprint { length, width, length_bound, width_bound };
+        let fp = Footprint {
+            length: LengthInterval::around(length, length_bound),
+            width: LengthInterval::around(width, width_bound),
+        };
         let heading = HeadingInterval::new(theta, d).unwrap();
         let o = occupancy(&z, &fp, &heading).unwrap();
         let (fl, fw, fa, fb) = fractions;

@@ -6,9 +6,26 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use v2xgw_frames::{
-    Geodetic, LocalTangentFrame, ObjectRefPoint, PerceivedObjectV1, PerceivedObjectV2,
-    PositionConfidence, SenderFrame, StationBounds, StationPose, StationType, VelocityV2,
+    measure_object, Geodetic, LocalTangentFrame, ObjectRefPoint, ObjectView, PositionConfidence,
+    SenderFrame, StationBounds, StationPose, StationType,
 };
+use v2xgw_its::{Measured, ObjectFrame, ObjectVelocity};
+
+/// An available value with its 95 % confidence.
+fn measured(value: f64, confidence: f64) -> Option<Measured> {
+    Some(Measured {
+        value,
+        confidence: Some(confidence),
+    })
+}
+
+/// A Cartesian velocity from its two (available) components.
+fn cartesian(x: Option<Measured>, y: Option<Measured>) -> Option<ObjectVelocity> {
+    Some(ObjectVelocity::Cartesian {
+        x_mps: x?,
+        y_mps: y?,
+    })
+}
 
 fn sender() -> SenderFrame {
     let frame = LocalTangentFrame::new(Geodetic::new(59.17, 17.63, 40.0).unwrap()).unwrap();
@@ -32,48 +49,41 @@ fn sender() -> SenderFrame {
 
 fn bench(c: &mut Criterion) {
     let s = sender();
-    let v1 = PerceivedObjectV1 {
-        x_distance_m: 23.4,
-        y_distance_m: -4.2,
-        x_distance_confidence_m: Some(0.3),
-        y_distance_confidence_m: Some(0.2),
-        x_speed_mps: Some(-7.0),
-        y_speed_mps: Some(1.1),
-        x_speed_confidence_mps: Some(0.3),
-        y_speed_confidence_mps: Some(0.3),
-        yaw_angle_deg: Some(80.0),
-        yaw_angle_confidence_deg: Some(3.0),
-        planar_dimension1_m: Some(0.6),
-        planar_dimension1_confidence_m: Some(0.1),
-        planar_dimension2_m: Some(0.5),
-        planar_dimension2_confidence_m: Some(0.1),
-        object_ref_point: ObjectRefPoint::BottomLeft,
-        time_of_measurement_s: -0.04,
+    let v1 = ObjectView {
+        object_id: Some(12),
+        measurement_delta_ms: -40,
+        frame: ObjectFrame::SenderReferencePoint,
+        x_m: measured(23.4, 0.3),
+        y_m: measured(-4.2, 0.2),
+        z_m: None,
+        velocity: cartesian(measured(-7.0, 0.3), measured(1.1, 0.3)),
+        yaw_deg: measured(80.0, 3.0),
+        length_m: measured(0.5, 0.1),
+        width_m: measured(0.6, 0.1),
+        height_m: None,
+        reference_point: ObjectRefPoint::BottomLeft,
+        classification: Vec::new(),
     };
-    let v2 = PerceivedObjectV2 {
-        x_m: 12.0,
-        y_m: 19.0,
-        x_confidence_m: Some(0.3),
-        y_confidence_m: Some(0.3),
-        velocity: Some(VelocityV2::Cartesian {
-            x_mps: 0.9,
-            y_mps: -1.0,
-            x_confidence_mps: Some(0.2),
-            y_confidence_mps: Some(0.2),
-        }),
-        z_angle_deg: Some(300.0),
-        z_angle_confidence_deg: Some(4.0),
-        dimension_x_m: Some(0.5),
-        dimension_x_confidence_m: Some(0.1),
-        dimension_y_m: Some(0.6),
-        dimension_y_confidence_m: Some(0.1),
-        measurement_delta_time_s: -0.03,
+    let v2 = ObjectView {
+        object_id: Some(12),
+        measurement_delta_ms: -30,
+        frame: ObjectFrame::EastNorthAtReference,
+        x_m: measured(12.0, 0.3),
+        y_m: measured(19.0, 0.3),
+        z_m: None,
+        velocity: cartesian(measured(0.9, 0.2), measured(-1.0, 0.2)),
+        yaw_deg: measured(300.0, 4.0),
+        length_m: measured(0.5, 0.1),
+        width_m: measured(0.6, 0.1),
+        height_m: None,
+        reference_point: ObjectRefPoint::Mid,
+        classification: Vec::new(),
     };
     c.bench_function("cpm_v1_object_to_measurement", |b| {
-        b.iter(|| black_box(&v1).measure(black_box(&s)).unwrap())
+        b.iter(|| measure_object(black_box(&v1), black_box(&s)).unwrap())
     });
     c.bench_function("cpm_v2_object_to_measurement", |b| {
-        b.iter(|| black_box(&v2).measure(black_box(&s)).unwrap())
+        b.iter(|| measure_object(black_box(&v2), black_box(&s)).unwrap())
     });
     let frame = LocalTangentFrame::new(Geodetic::new(59.17, 17.63, 40.0).unwrap()).unwrap();
     let pose = s.pose;

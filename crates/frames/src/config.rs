@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{non_negative, FramesError};
-use crate::station::StationType;
+use v2xgw_its::StationType;
 
 /// Hard-bound configuration for one station type (the sender of a CAM or CPM).
 ///
@@ -136,8 +136,9 @@ pub struct BoundsConfig {
 }
 
 impl BoundsConfig {
-    /// The bounds that apply to `station_type`.
+    /// The bounds that apply to `station_type` (a reserved code: those of `Unknown`).
     pub fn for_station(&self, station_type: StationType) -> &StationBounds {
+        let station_type = station_type.configured_as();
         self.overrides
             .iter()
             .find(|(t, _)| *t == station_type)

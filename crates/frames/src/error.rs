@@ -26,6 +26,22 @@ pub enum FramesError {
         /// The range that was expected, in words.
         expected: &'static str,
     },
+    /// A position the measurement needs is unavailable (the sender's reference position, or
+    /// an object's x or y, out of range in the message).
+    #[error("frames: the position of `{field}` is unavailable")]
+    PositionUnavailable {
+        /// Whose position: `"sender"` or `"object"`.
+        field: &'static str,
+    },
+    /// An input is in a form its message version does not send (a CPM v1 object with a
+    /// polar velocity).
+    #[error("frames: input `{field}` does not match the object's frame: expected {expected}")]
+    FrameMismatch {
+        /// Name of the offending input field.
+        field: &'static str,
+        /// What the frame calls for, in words.
+        expected: &'static str,
+    },
     /// A set's centre and generators do not fit together (or have fewer than 2 rows).
     #[error(
         "frames: set dimensions do not match: {expected} (centre {centre}, generator rows {rows})"
@@ -38,6 +54,19 @@ pub enum FramesError {
         /// Length of the centre received.
         centre: usize,
     },
+}
+
+impl FramesError {
+    /// The kind of error, for counters and logs (`"non_finite"`, `"out_of_range"`, ...).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            FramesError::NonFinite { .. } => "non_finite",
+            FramesError::OutOfRange { .. } => "out_of_range",
+            FramesError::PositionUnavailable { .. } => "position_unavailable",
+            FramesError::FrameMismatch { .. } => "frame_mismatch",
+            FramesError::Dimension { .. } => "dimension",
+        }
+    }
 }
 
 /// Checks that a present value is finite; returns it unchanged.

@@ -1,15 +1,15 @@
 //! Station poses and perceived objects into the local ENU and ego frames, with hard bounds.
 //!
-//! `v2xgw-frames` takes plain structs in SI units (no ASN.1 types) and turns what stations
+//! `v2xgw-frames` takes the SI view of messages (`v2xgw-its`, no ASN.1 types) and turns what stations
 //! report into measurements the set-membership estimator can use without losing the guarantee:
 //! strips `|h_i x - y_i| <= r_i` on the state `x = [east_m, north_m, speed_mps]`, a heading
 //! interval and a footprint.
 //!
 //! Pipeline for one CPM:
 //! 1. [`LocalTangentFrame::new`] once, at the configured or first-fix origin.
-//! 2. [`SenderFrame::resolve`] the sender's [`StationPose`] with its type's [`StationBounds`]
+//! 2. [`SenderFrame::resolve`] the sender's [`StationPose`] ([`StationPose::from_view`]) with its type's [`StationBounds`]
 //!    (from [`BoundsConfig::for_station`]).
-//! 3. [`PerceivedObjectV1::measure`] or [`PerceivedObjectV2::measure`] for each object;
+//! 3. [`measure_object`] for each perceived object (the codec's [`ObjectView`], CPM v1 or v2);
 //!    [`station_measurement`] for the sender itself (its box centre, from its CAM).
 //! 4. [`EgoPose::to_ego`] to express estimated sets in the ego frame (x forward, y left,
 //!    origin at the ego box centre).
@@ -35,19 +35,19 @@ pub mod pose;
 mod relative;
 pub mod rotation;
 pub mod sender;
-pub mod station;
 pub mod station_state;
 pub mod strip;
 
 pub use config::{BoundsConfig, StationBounds};
-pub use cpm_v1::{ObjectRefPoint, PerceivedObjectV1};
-pub use cpm_v2::{PerceivedObjectV2, VelocityV2};
+pub use cpm_v1::offset_signs;
 pub use ego::EgoPose;
 pub use error::FramesError;
 pub use geodesy::{Geodetic, LocalTangentFrame};
 pub use heading::{heading_deg_from_yaw_rad, yaw_rad_from_heading_deg, HeadingInterval};
-pub use pose::{LengthInterval, PositionConfidence, StationPose};
+pub use object::{measure_object, measure_object_along};
+pub use pose::{PositionConfidence, StationPose};
 pub use sender::SenderFrame;
-pub use station::StationType;
 pub use station_state::station_measurement;
-pub use strip::{Fallbacks, Footprint, Measurement, Strip, StripAxes};
+pub use strip::{Fallbacks, Measurement, Strip, StripAxes};
+pub use v2xgw_estimator::{Footprint, LengthInterval};
+pub use v2xgw_its::{MessageView, ObjectRefPoint, ObjectView, StationType};

@@ -1,15 +1,67 @@
-//! What CPM v1 and CPM v2 objects share: boxes of confidences, the footprint, and the
-//! finished (finite) measurement.
+//! A perceived object (CPM v1 or v2, as the codec's view gives it) to a measurement, and what
+//! both versions share: boxes of confidences, the footprint, the finished (finite)
+//! measurement.
 
 use nalgebra::Vector2;
+use v2xgw_estimator::{Footprint, LengthInterval};
+use v2xgw_its::{Measured, ObjectFrame, ObjectView};
 
 use crate::config::StationBounds;
-use crate::error::{non_negative_opt, FramesError};
+use crate::error::{finite, non_negative_opt, FramesError};
 use crate::heading::HeadingInterval;
-use crate::pose::{bound_or, LengthInterval};
+use crate::pose::bound_or;
 use crate::relative::{unknown_speed_strip, RelativePosition, VelocityBound};
 use crate::sender::SenderFrame;
-use crate::strip::{Fallbacks, Footprint, Measurement, StripAxes};
+use crate::strip::{Fallbacks, Measurement, StripAxes};
+
+/// The measurement in ENU of a perceived object, strips along the reporting frame's axes
+/// (the sender's body axes for a CPM v1 vehicle, east/north otherwise).
+pub fn measure_object(
+    object: &ObjectView,
+    sender: &SenderFrame,
+) -> Result<Measurement, FramesError> {
+    measure_object_along(object, sender, StripAxes::Sender)
+}
+
+/// The measurement in ENU of a perceived object, position strips along `axes`; the frame the
+/// object's position is in ([`ObjectView::frame`]) says which standard's conventions apply.
+pub fn measure_object_along(
+    object: &ObjectView,
+    sender: &SenderFrame,
+    axes: StripAxes,
+) -> Result<Measurement, FramesError> {
+    match object.frame {
+        ObjectFrame::SenderReferencePoint => crate::cpm_v1::measure(object, sender, axes),
+        ObjectFrame::EastNorthAtReference => crate::cpm_v2::measure(object, sender, axes),
+    }
+}
+
+/// The object's reported position (m, in its frame), the half-widths of its hard confidence
+/// box (m) and whether a confidence fell back to `fallback_object_distance_m`.
+pub(crate) fn object_position(
+    object: &ObjectView,
+    bounds: &StationBounds,
+) -> Result<(Vector2<f64>, Vector2<f64>, bool), FramesError> {
+    let (Some(x), Some(y)) = (object.x_m, object.y_m) else {
+        return Err(FramesError::PositionUnavailable { field: "object" });
+    };
+    let d = Vector2::new(
+        finite("object.x_m", x.value)?,
+        finite("object.y_m", y.value)?,
+    );
+    let (half_m, fell_back) = confidence_box(
+        ["object.x_m.confidence", "object.y_m.confidence"],
+        [x.confidence, y.confidence],
+        bounds.confidence_scale,
+        bounds.fallback_object_distance_m,
+    )?;
+    Ok((d, half_m, fell_back))
+}
+
+/// Measurement time minus the message's reference time, seconds.
+pub(crate) fn time_offset_s(object: &ObjectView) -> f64 {
+    f64::from(object.measurement_delta_ms) / 1000.0
+}
 
 /// A reported size: optional value and optional 95 % confidence (metres), with the names of
 /// both inputs for errors.
@@ -23,6 +75,18 @@ pub(crate) struct ReportedSize {
     pub confidence_field: &'static str,
     /// The 95 % confidence, metres; `None` when unavailable.
     pub confidence_m: Option<f64>,
+}
+
+impl ReportedSize {
+    /// A view's size (`None`: unavailable) with the names of its value and confidence.
+    pub fn of(field: &'static str, confidence_field: &'static str, size: Option<Measured>) -> Self {
+        ReportedSize {
+            field,
+            value_m: size.map(|m| m.value),
+            confidence_field,
+            confidence_m: size.and_then(|m| m.confidence),
+        }
+    }
 }
 
 /// Half-widths of the hard box around a reported 2-vector from its two optional 95 %

@@ -4,9 +4,10 @@
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
+use v2xgw_its::{MessageView, StationType};
+
 use crate::error::{finite_opt, non_negative, non_negative_opt, FramesError};
 use crate::geodesy::Geodetic;
-use crate::station::StationType;
 
 /// The horizontal position confidence ellipse (CDD `PosConfidenceEllipse`): 95 % semi-axes and
 /// the orientation of the major axis "with regards to the WGS84 north" (clockwise, like a
@@ -23,6 +24,19 @@ pub struct PositionConfidence {
 }
 
 impl PositionConfidence {
+    /// The ellipse from its reported parts; `None` unless both semi-axes are available.
+    pub fn from_parts(
+        semi_major_m: Option<f64>,
+        semi_minor_m: Option<f64>,
+        semi_major_orientation_deg: Option<f64>,
+    ) -> Option<Self> {
+        Some(PositionConfidence {
+            semi_major_m: semi_major_m?,
+            semi_minor_m: semi_minor_m?,
+            semi_major_orientation_deg,
+        })
+    }
+
     /// Shape matrix `E` (m^2) of the ellipse scaled by `scale`, in local east/north axes:
     /// the ellipse is `{ p : p^T E^-1 p <= 1 }` and its support along `h` is `sqrt(h^T E h)`.
     ///
@@ -106,6 +120,32 @@ impl StationPose {
         }
     }
 
+    /// The sender's pose as its message reports it. An unavailable altitude is taken as
+    /// `default_altitude_m` (the origin's: the station type's `vertical_offset_m` bounds the
+    /// rest); an unavailable latitude or longitude is an error.
+    pub fn from_view(view: &MessageView, default_altitude_m: f64) -> Result<Self, FramesError> {
+        let p = &view.reference_position;
+        let (Some(lat_deg), Some(lon_deg)) = (p.latitude_deg, p.longitude_deg) else {
+            return Err(FramesError::PositionUnavailable { field: "sender" });
+        };
+        let position = Geodetic::new(lat_deg, lon_deg, p.altitude_m.unwrap_or(default_altitude_m))?;
+        Ok(StationPose {
+            station_type: view.station_type,
+            position,
+            position_confidence: PositionConfidence::from_parts(
+                p.semi_major_m,
+                p.semi_minor_m,
+                p.semi_major_orientation_deg,
+            ),
+            heading_deg: view.heading_deg,
+            heading_confidence_deg: view.heading_confidence_deg,
+            speed_mps: view.speed_mps,
+            speed_confidence_mps: view.speed_confidence_mps,
+            length_m: view.vehicle_length_m,
+            width_m: view.vehicle_width_m,
+        })
+    }
+
     /// Checks every present number: finite, and non-negative where it is a size or confidence.
     pub fn validate(&self) -> Result<(), FramesError> {
         self.position.validate("pose.position")?;
@@ -119,40 +159,6 @@ impl StationPose {
         non_negative_opt("pose.length_m", self.length_m)?;
         non_negative_opt("pose.width_m", self.width_m)?;
         Ok(())
-    }
-}
-
-/// A closed interval `[lo_m, hi_m]` of a length, metres.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct LengthInterval {
-    /// Lower bound, metres (>= 0).
-    pub lo_m: f64,
-    /// Upper bound, metres.
-    pub hi_m: f64,
-}
-
-impl LengthInterval {
-    /// `value ± bound`, clamped at zero.
-    pub fn around(value_m: f64, bound_m: f64) -> Self {
-        Self {
-            lo_m: (value_m - bound_m).max(0.0),
-            hi_m: value_m + bound_m,
-        }
-    }
-
-    /// Midpoint, metres.
-    pub fn mid_m(&self) -> f64 {
-        0.5 * (self.lo_m + self.hi_m)
-    }
-
-    /// Half-width, metres.
-    pub fn half_m(&self) -> f64 {
-        0.5 * (self.hi_m - self.lo_m)
-    }
-
-    /// Whether `value_m` lies in the interval.
-    pub fn contains(&self, value_m: f64) -> bool {
-        value_m >= self.lo_m && value_m <= self.hi_m
     }
 }
 

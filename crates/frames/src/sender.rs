@@ -9,7 +9,9 @@ use crate::config::StationBounds;
 use crate::error::{finite_all, FramesError};
 use crate::geodesy::{LocalAxes, LocalTangentFrame, WGS84_A_M, WGS84_E2};
 use crate::heading::{yaw_rad_from_heading_deg, HeadingInterval};
-use crate::pose::{bound_or, LengthInterval, StationPose};
+use v2xgw_estimator::LengthInterval;
+
+use crate::pose::{bound_or, StationPose};
 use crate::strip::Fallbacks;
 
 /// A sender (or ego) station in the origin's ENU frame, with hard bounds on its pose.
@@ -238,7 +240,7 @@ impl SenderFrame {
 mod tests {
     use super::*;
     use crate::geodesy::Geodetic;
-    use crate::station::StationType;
+    use v2xgw_its::StationType;
 
     fn frame() -> LocalTangentFrame {
         LocalTangentFrame::new(Geodetic::new(59.17, 17.63, 0.0).unwrap()).unwrap()

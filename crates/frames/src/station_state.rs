@@ -7,7 +7,9 @@ use nalgebra::Vector2;
 use crate::error::FramesError;
 use crate::relative::RelativePosition;
 use crate::sender::SenderFrame;
-use crate::strip::{Footprint, Measurement, Strip, StripAxes};
+use v2xgw_estimator::Footprint;
+
+use crate::strip::{Measurement, Strip, StripAxes};
 
 /// The station's own state as a measurement: position strips along its body axes (or
 /// `axes`), its speed, heading and footprint. `time_offset_s` is 0 (the message time).

@@ -5,8 +5,9 @@ use nalgebra::{RowVector3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{finite_all, FramesError};
+use v2xgw_estimator::Footprint;
+
 use crate::heading::HeadingInterval;
-use crate::pose::LengthInterval;
 
 /// One strip `{ x : |h x - y| <= r }` on the state `x = [east_m, north_m, speed_mps]`.
 ///
@@ -37,15 +38,6 @@ impl Strip {
     pub fn contains(&self, x: &Vector3<f64>) -> bool {
         self.excess(x) <= 0.0
     }
-}
-
-/// A road user's footprint bounds: length along its heading and width across it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Footprint {
-    /// Length interval, metres.
-    pub length: LengthInterval,
-    /// Width interval, metres.
-    pub width: LengthInterval,
 }
 
 /// Which inputs were unavailable and replaced by configured bounds (`true` = fell back).
@@ -92,7 +84,7 @@ impl Fallbacks {
 }
 
 /// Everything one report says about one road user, as sets in the origin's ENU frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement {
     /// `[first position strip, second position strip, speed strip]`. The position rows are the
     /// reporting frame's axes in ENU (sender x/y for vehicles in CPM v1, local east/north for

@@ -4,10 +4,10 @@
 use std::f64::consts::PI;
 
 use v2xgw_frames::{
-    station_measurement, FramesError, Geodetic, LocalTangentFrame, ObjectRefPoint,
-    PerceivedObjectV1, PerceivedObjectV2, SenderFrame, StationBounds, StationPose, StationType,
-    StripAxes, VelocityV2,
+    measure_object, station_measurement, FramesError, Geodetic, LocalTangentFrame, ObjectRefPoint,
+    ObjectView, SenderFrame, StationBounds, StationPose, StationType, StripAxes,
 };
+use v2xgw_its::{Measured, ObjectFrame, ObjectVelocity};
 
 fn frame() -> LocalTangentFrame {
     LocalTangentFrame::new(Geodetic::new(59.17, 17.63, 40.0).unwrap()).unwrap()
@@ -31,24 +31,40 @@ fn full_pose() -> StationPose {
     }
 }
 
-fn full_object() -> PerceivedObjectV1 {
-    PerceivedObjectV1 {
-        x_distance_m: 20.0,
-        y_distance_m: 3.0,
-        x_distance_confidence_m: Some(0.2),
-        y_distance_confidence_m: Some(0.2),
-        x_speed_mps: Some(1.0),
-        y_speed_mps: Some(0.0),
-        x_speed_confidence_mps: Some(0.1),
-        y_speed_confidence_mps: Some(0.1),
-        yaw_angle_deg: Some(10.0),
-        yaw_angle_confidence_deg: Some(1.0),
-        planar_dimension1_m: Some(1.8),
-        planar_dimension1_confidence_m: Some(0.1),
-        planar_dimension2_m: Some(4.2),
-        planar_dimension2_confidence_m: Some(0.1),
-        object_ref_point: ObjectRefPoint::BottomMid,
-        time_of_measurement_s: 0.01,
+fn measured(value: f64, confidence: Option<f64>) -> Option<Measured> {
+    Some(Measured { value, confidence })
+}
+
+/// A Cartesian velocity: `(value, confidence)` along x and along y, m/s.
+fn cartesian(x: (f64, Option<f64>), y: (f64, Option<f64>)) -> Option<ObjectVelocity> {
+    Some(ObjectVelocity::Cartesian {
+        x_mps: Measured {
+            value: x.0,
+            confidence: x.1,
+        },
+        y_mps: Measured {
+            value: y.0,
+            confidence: y.1,
+        },
+    })
+}
+
+/// A CPM v1 object with every input available.
+fn full_object() -> ObjectView {
+    ObjectView {
+        object_id: Some(7),
+        measurement_delta_ms: 10,
+        frame: ObjectFrame::SenderReferencePoint,
+        x_m: measured(20.0, Some(0.2)),
+        y_m: measured(3.0, Some(0.2)),
+        z_m: None,
+        velocity: cartesian((1.0, Some(0.1)), (0.0, Some(0.1))),
+        yaw_deg: measured(10.0, Some(1.0)),
+        length_m: measured(4.2, Some(0.1)),
+        width_m: measured(1.8, Some(0.1)),
+        height_m: None,
+        reference_point: ObjectRefPoint::BottomMid,
+        classification: Vec::new(),
     }
 }
 
@@ -58,18 +74,18 @@ fn resolve(pose: &StationPose) -> SenderFrame {
 
 #[test]
 fn complete_inputs_raise_no_flag() {
-    let m = full_object().measure(&resolve(&full_pose())).unwrap();
+    let m = measure_object(&full_object(), &resolve(&full_pose())).unwrap();
     assert!(!m.fallbacks.any(), "{:?}", m.fallbacks);
 }
 
 #[test]
 fn missing_sender_heading_means_any_rotation_and_a_flag() {
-    let full = full_object().measure(&resolve(&full_pose())).unwrap();
+    let full = measure_object(&full_object(), &resolve(&full_pose())).unwrap();
     let pose = StationPose {
         heading_deg: None,
         ..full_pose()
     };
-    let m = full_object().measure(&resolve(&pose)).unwrap();
+    let m = measure_object(&full_object(), &resolve(&pose)).unwrap();
     assert!(m.fallbacks.sender_heading);
     assert!(m.heading.is_any());
     // The object could be anywhere on a circle of ~20 m: strips grow to at least that radius.
@@ -126,15 +142,15 @@ fn missing_sender_length_uses_zero_to_max_length() {
 fn missing_object_confidences_and_values_are_flagged() {
     let b = StationBounds::vehicle_default();
     let s = resolve(&full_pose());
-    let o = PerceivedObjectV1 {
-        x_distance_confidence_m: None,
-        x_speed_mps: None,
-        yaw_angle_deg: None,
-        planar_dimension1_m: None,
-        planar_dimension2_confidence_m: None,
+    let o = ObjectView {
+        x_m: measured(20.0, None),
+        velocity: None,
+        yaw_deg: None,
+        width_m: None,
+        length_m: measured(4.2, None),
         ..full_object()
     };
-    let m = o.measure(&s).unwrap();
+    let m = measure_object(&o, &s).unwrap();
     let f = m.fallbacks;
     assert!(f.object_distance_confidence && f.object_velocity && f.object_yaw);
     assert!(f.object_width && f.object_dimension_confidence);
@@ -154,13 +170,12 @@ fn missing_yaw_takes_the_heading_from_the_velocity() {
         speed_mps: Some(0.0),
         ..full_pose()
     });
-    let o = PerceivedObjectV1 {
-        yaw_angle_deg: None,
-        x_speed_mps: Some(0.0),
-        y_speed_mps: Some(4.0),
+    let o = ObjectView {
+        yaw_deg: None,
+        velocity: cartesian((0.0, Some(0.1)), (4.0, Some(0.1))),
         ..full_object()
     };
-    let m = o.measure(&s).unwrap();
+    let m = measure_object(&o, &s).unwrap();
     assert!(m.fallbacks.object_yaw);
     // Sender heading east, object moving left = north.
     assert!(
@@ -172,35 +187,85 @@ fn missing_yaw_takes_the_heading_from_the_velocity() {
 }
 
 #[test]
+fn unavailable_object_positions_are_errors() {
+    let s = resolve(&full_pose());
+    for o in [
+        ObjectView {
+            x_m: None,
+            ..full_object()
+        },
+        ObjectView {
+            y_m: None,
+            frame: ObjectFrame::EastNorthAtReference,
+            reference_point: ObjectRefPoint::Mid,
+            ..full_object()
+        },
+    ] {
+        assert!(
+            matches!(
+                measure_object(&o, &s),
+                Err(FramesError::PositionUnavailable { field: "object" })
+            ),
+            "{o:?}"
+        );
+    }
+}
+
+#[test]
+fn a_polar_velocity_in_a_cpm_v1_object_is_a_frame_mismatch() {
+    let s = resolve(&full_pose());
+    let o = ObjectView {
+        velocity: Some(ObjectVelocity::Polar {
+            speed_mps: Measured {
+                value: 1.0,
+                confidence: Some(0.1),
+            },
+            direction_deg: Measured {
+                value: 0.0,
+                confidence: Some(1.0),
+            },
+        }),
+        ..full_object()
+    };
+    assert!(matches!(
+        measure_object(&o, &s),
+        Err(FramesError::FrameMismatch {
+            field: "object.velocity",
+            ..
+        })
+    ));
+}
+
+#[test]
 fn nan_and_infinite_inputs_are_errors_naming_the_field() {
     let s = resolve(&full_pose());
-    let bad = PerceivedObjectV1 {
-        x_distance_m: f64::NAN,
+    let bad = ObjectView {
+        x_m: measured(f64::NAN, Some(0.2)),
         ..full_object()
     };
     assert!(matches!(
-        bad.measure(&s),
+        measure_object(&bad, &s),
         Err(FramesError::NonFinite {
-            field: "object.x_distance_m",
+            field: "object.x_m",
             ..
         })
     ));
-    let bad = PerceivedObjectV1 {
-        y_speed_mps: Some(f64::INFINITY),
+    let bad = ObjectView {
+        velocity: cartesian((1.0, Some(0.1)), (f64::INFINITY, Some(0.1))),
         ..full_object()
     };
     assert!(matches!(
-        bad.measure(&s),
+        measure_object(&bad, &s),
         Err(FramesError::NonFinite {
-            field: "object.y_speed_mps",
+            field: "object.velocity.y_mps",
             ..
         })
     ));
-    let bad = PerceivedObjectV1 {
-        yaw_angle_confidence_deg: Some(f64::NEG_INFINITY),
+    let bad = ObjectView {
+        yaw_deg: measured(10.0, Some(f64::NEG_INFINITY)),
         ..full_object()
     };
-    assert!(bad.measure(&s).is_err());
+    assert!(measure_object(&bad, &s).is_err());
     let pose = StationPose {
         speed_mps: Some(f64::NAN),
         ..full_pose()
@@ -212,27 +277,32 @@ fn nan_and_infinite_inputs_are_errors_naming_the_field() {
             ..
         })
     ));
-    let v2 = PerceivedObjectV2 {
-        x_m: 1.0,
-        y_m: 2.0,
-        x_confidence_m: None,
-        y_confidence_m: None,
-        velocity: Some(VelocityV2::Polar {
-            magnitude_mps: 1.0,
-            magnitude_confidence_mps: None,
-            direction_deg: f64::NAN,
-            direction_confidence_deg: None,
+    let v2 = ObjectView {
+        object_id: None,
+        measurement_delta_ms: 0,
+        frame: ObjectFrame::EastNorthAtReference,
+        x_m: measured(1.0, None),
+        y_m: measured(2.0, None),
+        z_m: None,
+        velocity: Some(ObjectVelocity::Polar {
+            speed_mps: Measured {
+                value: 1.0,
+                confidence: None,
+            },
+            direction_deg: Measured {
+                value: f64::NAN,
+                confidence: None,
+            },
         }),
-        z_angle_deg: None,
-        z_angle_confidence_deg: None,
-        dimension_x_m: None,
-        dimension_x_confidence_m: None,
-        dimension_y_m: None,
-        dimension_y_confidence_m: None,
-        measurement_delta_time_s: 0.0,
+        yaw_deg: None,
+        length_m: None,
+        width_m: None,
+        height_m: None,
+        reference_point: ObjectRefPoint::Mid,
+        classification: Vec::new(),
     };
     assert!(matches!(
-        v2.measure(&s),
+        measure_object(&v2, &s),
         Err(FramesError::NonFinite {
             field: "object.velocity.direction_deg",
             ..
@@ -243,12 +313,12 @@ fn nan_and_infinite_inputs_are_errors_naming_the_field() {
 #[test]
 fn negative_confidences_are_out_of_range_errors() {
     let s = resolve(&full_pose());
-    let bad = PerceivedObjectV1 {
-        x_distance_confidence_m: Some(-0.1),
+    let bad = ObjectView {
+        x_m: measured(20.0, Some(-0.1)),
         ..full_object()
     };
     assert!(matches!(
-        bad.measure(&s),
+        measure_object(&bad, &s),
         Err(FramesError::OutOfRange { .. })
     ));
 }
@@ -257,21 +327,20 @@ fn negative_confidences_are_out_of_range_errors() {
 fn finite_inputs_that_overflow_are_errors_not_nan_outputs() {
     // Each number is finite, but scaling or summing them overflows to infinity (and then NaN).
     let s = resolve(&full_pose());
-    let huge = PerceivedObjectV1 {
-        x_distance_confidence_m: Some(1e308),
+    let huge = ObjectView {
+        x_m: measured(20.0, Some(1e308)),
         ..full_object()
     };
     assert!(matches!(
-        huge.measure(&s),
+        measure_object(&huge, &s),
         Err(FramesError::NonFinite { .. })
     ));
-    let huge = PerceivedObjectV1 {
-        planar_dimension2_m: Some(f64::MAX),
-        planar_dimension2_confidence_m: Some(f64::MAX),
+    let huge = ObjectView {
+        length_m: measured(f64::MAX, Some(f64::MAX)),
         ..full_object()
     };
     assert!(matches!(
-        huge.measure(&s),
+        measure_object(&huge, &s),
         Err(FramesError::NonFinite { .. })
     ));
     let pose = StationPose {

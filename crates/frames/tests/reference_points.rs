@@ -8,10 +8,11 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use nalgebra::Vector2;
 use v2xgw_frames::{
-    station_measurement, Geodetic, LocalTangentFrame, Measurement, ObjectRefPoint,
-    PerceivedObjectV1, PerceivedObjectV2, PositionConfidence, SenderFrame, StationBounds,
-    StationPose, StationType, StripAxes, VelocityV2,
+    measure_object, station_measurement, Geodetic, LocalTangentFrame, Measurement, ObjectRefPoint,
+    ObjectView, PositionConfidence, SenderFrame, StationBounds, StationPose, StationType,
+    StripAxes,
 };
+use v2xgw_its::{Measured, ObjectFrame, ObjectVelocity};
 
 const TOL: f64 = 1e-9;
 
@@ -57,24 +58,44 @@ fn position(m: &Measurement) -> Vector2<f64> {
     h.try_inverse().unwrap() * Vector2::new(m.strips[0].y, m.strips[1].y)
 }
 
-fn v1_object(x_m: f64, y_m: f64) -> PerceivedObjectV1 {
-    PerceivedObjectV1 {
-        x_distance_m: x_m,
-        y_distance_m: y_m,
-        x_distance_confidence_m: Some(0.0),
-        y_distance_confidence_m: Some(0.0),
-        x_speed_mps: Some(0.0),
-        y_speed_mps: Some(0.0),
-        x_speed_confidence_mps: Some(0.0),
-        y_speed_confidence_mps: Some(0.0),
-        yaw_angle_deg: Some(0.0),
-        yaw_angle_confidence_deg: Some(0.0),
-        planar_dimension1_m: Some(2.0),
-        planar_dimension1_confidence_m: Some(0.0),
-        planar_dimension2_m: Some(4.0),
-        planar_dimension2_confidence_m: Some(0.0),
-        object_ref_point: ObjectRefPoint::Mid,
-        time_of_measurement_s: 0.0,
+/// A value known exactly (zero confidence).
+fn known(value: f64) -> Measured {
+    Measured {
+        value,
+        confidence: Some(0.0),
+    }
+}
+
+/// An available value known exactly.
+fn exact(value: f64) -> Option<Measured> {
+    Some(known(value))
+}
+
+/// A Cartesian velocity known exactly, m/s.
+fn exact_cartesian(x_mps: f64, y_mps: f64) -> Option<ObjectVelocity> {
+    Some(ObjectVelocity::Cartesian {
+        x_mps: known(x_mps),
+        y_mps: known(y_mps),
+    })
+}
+
+/// A CPM v1 object at rest at (x, y) of the reporting frame: yaw 0, 4 m long, 2 m wide, all
+/// known exactly, reference point `Mid`.
+fn v1_object(x_m: f64, y_m: f64) -> ObjectView {
+    ObjectView {
+        object_id: Some(1),
+        measurement_delta_ms: 0,
+        frame: ObjectFrame::SenderReferencePoint,
+        x_m: exact(x_m),
+        y_m: exact(y_m),
+        z_m: None,
+        velocity: exact_cartesian(0.0, 0.0),
+        yaw_deg: exact(0.0),
+        length_m: exact(4.0),
+        width_m: exact(2.0),
+        height_m: None,
+        reference_point: ObjectRefPoint::Mid,
+        classification: Vec::new(),
     }
 }
 
@@ -144,7 +165,7 @@ fn rsu_reference_point_is_its_position() {
 #[test]
 fn cpm_v1_from_an_rsu_is_east_north_whatever_its_heading() {
     let s = sender(StationType::RoadSideUnit, 45.0, 0.0);
-    let m = v1_object(10.0, 5.0).measure(&s).unwrap();
+    let m = measure_object(&v1_object(10.0, 5.0), &s).unwrap();
     assert_close(position(&m), Vector2::new(10.0, 5.0));
     assert!((m.strips[0].h[0] - 1.0).abs() < TOL && (m.strips[1].h[1] - 1.0).abs() < TOL);
 }
@@ -153,7 +174,7 @@ fn cpm_v1_from_an_rsu_is_east_north_whatever_its_heading() {
 fn cpm_v1_from_a_vehicle_is_in_its_body_frame() {
     // Heading north: x forward = north, y left = west.
     let s = sender(StationType::PassengerCar, 0.0, 4.0);
-    let m = v1_object(10.0, 5.0).measure(&s).unwrap();
+    let m = measure_object(&v1_object(10.0, 5.0), &s).unwrap();
     assert_close(position(&m), Vector2::new(-5.0, 10.0));
     assert!((m.strips[0].h[1] - 1.0).abs() < TOL, "{:?}", m.strips[0]);
     assert!((m.strips[0].y - 10.0).abs() < TOL);
@@ -161,7 +182,7 @@ fn cpm_v1_from_a_vehicle_is_in_its_body_frame() {
     // Heading east: x = east, y = north.
     let s = sender(StationType::PassengerCar, 90.0, 4.0);
     assert_close(
-        position(&v1_object(10.0, 5.0).measure(&s).unwrap()),
+        position(&measure_object(&v1_object(10.0, 5.0), &s).unwrap()),
         Vector2::new(10.0, 5.0),
     );
 }
@@ -185,8 +206,8 @@ fn every_object_ref_point_offsets_to_the_box_centre() {
     for (code, (rp, (e, n))) in cases.into_iter().enumerate() {
         assert_eq!(ObjectRefPoint::from_code(code as u8), Some(rp));
         let mut o = v1_object(10.0, 5.0);
-        o.object_ref_point = rp;
-        let m = o.measure(&s).unwrap();
+        o.reference_point = rp;
+        let m = measure_object(&o, &s).unwrap();
         assert_close(position(&m), Vector2::new(e, n));
     }
     assert_eq!(ObjectRefPoint::from_code(9), None);
@@ -198,16 +219,25 @@ fn object_ref_point_follows_the_object_yaw() {
     // corner at (10, 5) puts the centre 2 m south and 1 m east: (11, 3).
     let s = sender(StationType::RoadSideUnit, 0.0, 0.0);
     let mut o = v1_object(10.0, 5.0);
-    o.yaw_angle_deg = Some(90.0);
-    o.object_ref_point = ObjectRefPoint::TopLeft;
-    assert_close(position(&o.measure(&s).unwrap()), Vector2::new(11.0, 3.0));
+    o.yaw_deg = exact(90.0);
+    o.reference_point = ObjectRefPoint::TopLeft;
+    assert_close(
+        position(&measure_object(&o, &s).unwrap()),
+        Vector2::new(11.0, 3.0),
+    );
     // Same report from a vehicle heading east (body = east/north) gives the same centre. From a
     // vehicle heading north everything turns by +90 deg: point (-5, 10), object facing west
     // with its left to the south, centre = point - 2 m west - 1 m south = (-3, 11).
     let s = sender(StationType::PassengerCar, 90.0, 4.0);
-    assert_close(position(&o.measure(&s).unwrap()), Vector2::new(11.0, 3.0));
+    assert_close(
+        position(&measure_object(&o, &s).unwrap()),
+        Vector2::new(11.0, 3.0),
+    );
     let s = sender(StationType::PassengerCar, 0.0, 4.0);
-    assert_close(position(&o.measure(&s).unwrap()), Vector2::new(-3.0, 11.0));
+    assert_close(
+        position(&measure_object(&o, &s).unwrap()),
+        Vector2::new(-3.0, 11.0),
+    );
 }
 
 #[test]
@@ -215,8 +245,8 @@ fn cpm_v1_yaw_is_counter_clockwise_from_the_sender_axis() {
     // Sender heading east (yaw 0); object yawAngle 90 -> facing north (yaw pi/2).
     let s = sender(StationType::PassengerCar, 90.0, 4.0);
     let mut o = v1_object(10.0, 0.0);
-    o.yaw_angle_deg = Some(90.0);
-    let m = o.measure(&s).unwrap();
+    o.yaw_deg = exact(90.0);
+    let m = measure_object(&o, &s).unwrap();
     assert!(
         (m.heading.centre_rad - FRAC_PI_2).abs() < 1e-9,
         "{:?}",
@@ -224,7 +254,7 @@ fn cpm_v1_yaw_is_counter_clockwise_from_the_sender_axis() {
     );
     // Sender heading 359.9 (just west of north, yaw pi/2 + 0.1 deg); object yaw 90 -> west-ish.
     let s = sender(StationType::PassengerCar, 359.9, 4.0);
-    let m = o.measure(&s).unwrap();
+    let m = measure_object(&o, &s).unwrap();
     let expected = PI + 0.1_f64.to_radians() - 2.0 * PI;
     assert!(
         (m.heading.centre_rad - expected).abs() < 1e-9,
@@ -240,17 +270,16 @@ fn cpm_v1_vehicle_speeds_are_relative_to_the_sender() {
     let s = SenderFrame::resolve(&pose, &frame(), &exact_bounds()).unwrap();
     // An object 10 m ahead closing at 10 m/s relative is standing still.
     let mut o = v1_object(10.0, 0.0);
-    o.x_speed_mps = Some(-10.0);
-    let m = o.measure(&s).unwrap();
+    o.velocity = exact_cartesian(-10.0, 0.0);
+    let m = measure_object(&o, &s).unwrap();
     assert!(
         m.strips[2].y.abs() < TOL && m.strips[2].r < TOL,
         "{:?}",
         m.strips[2]
     );
     // Moving left at 3 m/s relative: ground velocity (-3, 10), speed sqrt(109).
-    o.x_speed_mps = Some(0.0);
-    o.y_speed_mps = Some(3.0);
-    let m = o.measure(&s).unwrap();
+    o.velocity = exact_cartesian(0.0, 3.0);
+    let m = measure_object(&o, &s).unwrap();
     assert!(
         (m.strips[2].y - 109.0_f64.sqrt()).abs() < TOL,
         "{:?}",
@@ -261,26 +290,25 @@ fn cpm_v1_vehicle_speeds_are_relative_to_the_sender() {
 #[test]
 fn cpm_v2_is_east_north_at_the_reference_position_for_vehicles_too() {
     let s = sender(StationType::PassengerCar, 30.0, 4.0);
-    let o = PerceivedObjectV2 {
-        x_m: 3.0,
-        y_m: 4.0,
-        x_confidence_m: Some(0.0),
-        y_confidence_m: Some(0.0),
-        velocity: Some(VelocityV2::Polar {
-            magnitude_mps: 2.5,
-            magnitude_confidence_mps: Some(0.0),
-            direction_deg: 180.0,
-            direction_confidence_deg: Some(0.0),
+    let o = ObjectView {
+        object_id: Some(1),
+        measurement_delta_ms: -50,
+        frame: ObjectFrame::EastNorthAtReference,
+        x_m: exact(3.0),
+        y_m: exact(4.0),
+        z_m: None,
+        velocity: Some(ObjectVelocity::Polar {
+            speed_mps: known(2.5),
+            direction_deg: known(180.0),
         }),
-        z_angle_deg: Some(90.0),
-        z_angle_confidence_deg: Some(0.0),
-        dimension_x_m: Some(4.0),
-        dimension_x_confidence_m: Some(0.0),
-        dimension_y_m: Some(2.0),
-        dimension_y_confidence_m: Some(0.0),
-        measurement_delta_time_s: -0.05,
+        yaw_deg: exact(90.0),
+        length_m: exact(4.0),
+        width_m: exact(2.0),
+        height_m: None,
+        reference_point: ObjectRefPoint::Mid,
+        classification: Vec::new(),
     };
-    let m = o.measure(&s).unwrap();
+    let m = measure_object(&o, &s).unwrap();
     assert_close(position(&m), Vector2::new(3.0, 4.0));
     // zAngle 90: counter-clockwise from east = north.
     assert!((m.heading.centre_rad - FRAC_PI_2).abs() < 1e-9);
@@ -288,12 +316,7 @@ fn cpm_v2_is_east_north_at_the_reference_position_for_vehicles_too() {
     assert_eq!(m.time_offset_s, -0.05);
     assert!((m.footprint.length.mid_m() - 4.0).abs() < TOL);
     // Without zAngle the heading comes from the polar velocity direction (180 = west).
-    let m = PerceivedObjectV2 {
-        z_angle_deg: None,
-        ..o
-    }
-    .measure(&s)
-    .unwrap();
+    let m = measure_object(&ObjectView { yaw_deg: None, ..o }, &s).unwrap();
     assert!(m.fallbacks.object_yaw);
     assert!(
         (m.heading.centre_rad.abs() - PI).abs() < 1e-9,
@@ -305,7 +328,7 @@ fn cpm_v2_is_east_north_at_the_reference_position_for_vehicles_too() {
 #[test]
 fn cpm_v1_dimension_two_is_the_length_and_one_the_width() {
     let s = sender(StationType::RoadSideUnit, 0.0, 0.0);
-    let m = v1_object(0.0, 0.0).measure(&s).unwrap();
+    let m = measure_object(&v1_object(0.0, 0.0), &s).unwrap();
     assert!((m.footprint.length.mid_m() - 4.0).abs() < TOL);
     assert!((m.footprint.width.mid_m() - 2.0).abs() < TOL);
 }
@@ -322,9 +345,15 @@ fn confidences_become_hard_bounds_by_the_configured_scale() {
     });
     let s = SenderFrame::resolve(&pose, &frame(), &exact_bounds()).unwrap();
     let mut o = v1_object(10.0, 5.0);
-    o.x_distance_confidence_m = Some(0.5);
-    o.y_distance_confidence_m = Some(0.5);
-    let m = o.measure(&s).unwrap();
+    o.x_m = Some(Measured {
+        value: 10.0,
+        confidence: Some(0.5),
+    });
+    o.y_m = Some(Measured {
+        value: 5.0,
+        confidence: Some(0.5),
+    });
+    let m = measure_object(&o, &s).unwrap();
     for strip in &m.strips[..2] {
         assert!((strip.r - 3.0).abs() < 1e-4, "{strip:?}");
         assert!(strip.r >= 3.0);

@@ -15,10 +15,11 @@ use nalgebra::{Rotation2, Vector2, Vector3};
 use proptest::prelude::*;
 use v2xgw_frames::geodesy::{ecef_to_enu_rotation, ecef_to_geodetic, geodetic_to_ecef};
 use v2xgw_frames::{
-    heading_deg_from_yaw_rad, station_measurement, Geodetic, LocalTangentFrame, Measurement,
-    ObjectRefPoint, PerceivedObjectV1, PerceivedObjectV2, PositionConfidence, SenderFrame,
-    StationBounds, StationPose, StationType, StripAxes, VelocityV2,
+    heading_deg_from_yaw_rad, measure_object, measure_object_along, offset_signs,
+    station_measurement, Geodetic, LocalTangentFrame, Measurement, ObjectRefPoint, ObjectView,
+    PositionConfidence, SenderFrame, StationBounds, StationPose, StationType, StripAxes,
 };
+use v2xgw_its::{Measured, ObjectFrame, ObjectVelocity};
 
 const SCALE: f64 = 2.0;
 const VERTICAL_M: f64 = 10.0;
@@ -226,9 +227,24 @@ fn truth(w: &World, o: &Object, body: bool) -> (Vector3<f64>, f64) {
     )
 }
 
-fn v1_report(w: &World, o: &Object, n: &Noise) -> PerceivedObjectV1 {
+/// A value with its confidence, both available.
+fn measured(value: f64, confidence: f64) -> Measured {
+    Measured {
+        value,
+        confidence: Some(confidence),
+    }
+}
+
+/// Makes an available value's confidence unavailable.
+fn drop_confidence(m: &mut Option<Measured>) {
+    if let Some(m) = m {
+        m.confidence = None;
+    }
+}
+
+fn v1_report(w: &World, o: &Object, n: &Noise) -> ObjectView {
     let rp = ObjectRefPoint::from_code(n.ref_point).unwrap();
-    let (sx, sy) = rp.offset_signs();
+    let (sx, sy) = offset_signs(rp);
     // The reported point on the object, in the reporting frame.
     let point = o.centre_m
         + Rotation2::new(o.yaw_rad) * Vector2::new(sx * 0.5 * o.length_m, sy * 0.5 * o.width_m);
@@ -243,29 +259,31 @@ fn v1_report(w: &World, o: &Object, n: &Noise) -> PerceivedObjectV1 {
     };
     let v = noisy(v_rel, n.speed_conf_mps, n.speed_u);
     let dims = noisy(Vector2::new(o.width_m, o.length_m), n.dim_conf_m, n.dim_u);
-    PerceivedObjectV1 {
-        x_distance_m: d.x,
-        y_distance_m: d.y,
-        x_distance_confidence_m: Some(n.distance_conf_m.x),
-        y_distance_confidence_m: Some(n.distance_conf_m.y),
-        x_speed_mps: Some(v.x),
-        y_speed_mps: Some(v.y),
-        x_speed_confidence_mps: Some(n.speed_conf_mps.x),
-        y_speed_confidence_mps: Some(n.speed_conf_mps.y),
-        yaw_angle_deg: Some(
+    ObjectView {
+        object_id: Some(1),
+        measurement_delta_ms: 0,
+        frame: ObjectFrame::SenderReferencePoint,
+        x_m: Some(measured(d.x, n.distance_conf_m.x)),
+        y_m: Some(measured(d.y, n.distance_conf_m.y)),
+        z_m: None,
+        velocity: Some(ObjectVelocity::Cartesian {
+            x_mps: measured(v.x, n.speed_conf_mps.x),
+            y_mps: measured(v.y, n.speed_conf_mps.y),
+        }),
+        yaw_deg: Some(measured(
             (o.yaw_rad.to_degrees() + within(n.yaw_u, SCALE * n.yaw_conf_deg)).rem_euclid(360.0),
-        ),
-        yaw_angle_confidence_deg: Some(n.yaw_conf_deg),
-        planar_dimension1_m: Some(dims.x.max(0.0)),
-        planar_dimension1_confidence_m: Some(n.dim_conf_m.x),
-        planar_dimension2_m: Some(dims.y.max(0.0)),
-        planar_dimension2_confidence_m: Some(n.dim_conf_m.y),
-        object_ref_point: rp,
-        time_of_measurement_s: 0.0,
+            n.yaw_conf_deg,
+        )),
+        // planarObjectDimension1 is the width, planarObjectDimension2 the length.
+        length_m: Some(measured(dims.y.max(0.0), n.dim_conf_m.y)),
+        width_m: Some(measured(dims.x.max(0.0), n.dim_conf_m.x)),
+        height_m: None,
+        reference_point: rp,
+        classification: Vec::new(),
     }
 }
 
-fn v2_report(o: &Object, n: &Noise, polar: bool) -> PerceivedObjectV2 {
+fn v2_report(o: &Object, n: &Noise, polar: bool) -> ObjectView {
     let d = noisy(o.centre_m, n.distance_conf_m, n.distance_u);
     let velocity = if polar {
         let s = o.velocity_local_mps.norm();
@@ -274,35 +292,42 @@ fn v2_report(o: &Object, n: &Noise, polar: bool) -> PerceivedObjectV2 {
             .y
             .atan2(o.velocity_local_mps.x)
             .to_degrees();
-        VelocityV2::Polar {
-            magnitude_mps: (s + within(n.speed_u.x, SCALE * n.speed_conf_mps.x)).max(0.0),
-            magnitude_confidence_mps: Some(n.speed_conf_mps.x),
-            direction_deg: dir + within(n.speed_u.y, SCALE * n.yaw_conf_deg),
-            direction_confidence_deg: Some(n.yaw_conf_deg),
+        ObjectVelocity::Polar {
+            speed_mps: measured(
+                (s + within(n.speed_u.x, SCALE * n.speed_conf_mps.x)).max(0.0),
+                n.speed_conf_mps.x,
+            ),
+            direction_deg: measured(
+                dir + within(n.speed_u.y, SCALE * n.yaw_conf_deg),
+                n.yaw_conf_deg,
+            ),
         }
     } else {
         let v = noisy(o.velocity_local_mps, n.speed_conf_mps, n.speed_u);
-        VelocityV2::Cartesian {
-            x_mps: v.x,
-            y_mps: v.y,
-            x_confidence_mps: Some(n.speed_conf_mps.x),
-            y_confidence_mps: Some(n.speed_conf_mps.y),
+        ObjectVelocity::Cartesian {
+            x_mps: measured(v.x, n.speed_conf_mps.x),
+            y_mps: measured(v.y, n.speed_conf_mps.y),
         }
     };
     let dims = noisy(Vector2::new(o.length_m, o.width_m), n.dim_conf_m, n.dim_u);
-    PerceivedObjectV2 {
-        x_m: d.x,
-        y_m: d.y,
-        x_confidence_m: Some(n.distance_conf_m.x),
-        y_confidence_m: Some(n.distance_conf_m.y),
+    ObjectView {
+        object_id: Some(1),
+        measurement_delta_ms: 0,
+        frame: ObjectFrame::EastNorthAtReference,
+        x_m: Some(measured(d.x, n.distance_conf_m.x)),
+        y_m: Some(measured(d.y, n.distance_conf_m.y)),
+        z_m: None,
         velocity: Some(velocity),
-        z_angle_deg: Some(o.yaw_rad.to_degrees() + within(n.yaw_u, SCALE * n.yaw_conf_deg)),
-        z_angle_confidence_deg: Some(n.yaw_conf_deg),
-        dimension_x_m: Some(dims.x.max(0.0)),
-        dimension_x_confidence_m: Some(n.dim_conf_m.x),
-        dimension_y_m: Some(dims.y.max(0.0)),
-        dimension_y_confidence_m: Some(n.dim_conf_m.y),
-        measurement_delta_time_s: 0.0,
+        yaw_deg: Some(measured(
+            o.yaw_rad.to_degrees() + within(n.yaw_u, SCALE * n.yaw_conf_deg),
+            n.yaw_conf_deg,
+        )),
+        // objectDimensionX is the length, objectDimensionY the width.
+        length_m: Some(measured(dims.x.max(0.0), n.dim_conf_m.x)),
+        width_m: Some(measured(dims.y.max(0.0), n.dim_conf_m.y)),
+        height_m: None,
+        reference_point: ObjectRefPoint::Mid,
+        classification: Vec::new(),
     }
 }
 
@@ -342,7 +367,7 @@ proptest! {
     fn cpm_v1_strips_contain_the_true_state(w in world(), o in object(), n in noise()) {
         let f = frame();
         let s = SenderFrame::resolve(&w.reported, &f, &bounds()).unwrap();
-        let m = v1_report(&w, &o, &n).measure(&s).unwrap();
+        let m = measure_object(&v1_report(&w, &o, &n), &s).unwrap();
         let (x, yaw) = truth(&w, &o, !w.rsu);
         assert_contains(&m, &x, Some(yaw), &o);
         prop_assert!(!m.fallbacks.any(), "{:?}", m.fallbacks);
@@ -389,23 +414,28 @@ proptest! {
             o.yaw_rad = v.y.atan2(v.x) - frame_yaw;
         }
         let mut r = v1_report(&w, &o, &n);
-        if bit(0) { r.x_distance_confidence_m = None; }
-        if bit(1) { r.y_distance_confidence_m = None; }
-        if bit(2) { r.x_speed_confidence_mps = None; r.y_speed_confidence_mps = None; }
-        if bit(3) { r.yaw_angle_deg = None; }
-        if bit(4) { r.yaw_angle_confidence_deg = None; }
-        if bit(5) { r.planar_dimension1_m = None; }
-        if bit(6) { r.planar_dimension2_m = None; }
+        if bit(0) { drop_confidence(&mut r.x_m); }
+        if bit(1) { drop_confidence(&mut r.y_m); }
+        if bit(2) {
+            if let Some(ObjectVelocity::Cartesian { x_mps, y_mps }) = &mut r.velocity {
+                x_mps.confidence = None;
+                y_mps.confidence = None;
+            }
+        }
+        if bit(3) { r.yaw_deg = None; }
+        if bit(4) { drop_confidence(&mut r.yaw_deg); }
+        // Width (planarObjectDimension1), then length (planarObjectDimension2).
+        if bit(5) { r.width_m = None; }
+        if bit(6) { r.length_m = None; }
         if bit(7) {
-            r.planar_dimension1_confidence_m = None;
-            r.planar_dimension2_confidence_m = None;
+            drop_confidence(&mut r.width_m);
+            drop_confidence(&mut r.length_m);
         }
         if bit(14) {
-            r.x_speed_mps = None;
-            r.y_speed_mps = None;
+            r.velocity = None;
         }
         let s = SenderFrame::resolve(&w.reported, &frame(), &bounds()).unwrap();
-        let m = r.measure(&s).unwrap();
+        let m = measure_object(&r, &s).unwrap();
         let (x, yaw) = truth(&w, &o, !w.rsu);
         assert_contains(&m, &x, (!bit(3) || aligned).then_some(yaw), &o);
         prop_assert_eq!(m.fallbacks.object_yaw, bit(3));
@@ -422,7 +452,7 @@ proptest! {
     ) {
         let f = frame();
         let s = SenderFrame::resolve(&w.reported, &f, &bounds()).unwrap();
-        let m = v2_report(&o, &n, polar).measure(&s).unwrap();
+        let m = measure_object(&v2_report(&o, &n, polar), &s).unwrap();
         let (x, yaw) = truth(&w, &o, false);
         assert_contains(&m, &x, Some(yaw), &o);
         prop_assert!(!m.fallbacks.any(), "{:?}", m.fallbacks);
@@ -460,8 +490,8 @@ proptest! {
         let f = frame();
         let s = SenderFrame::resolve(&w.reported, &f, &bounds()).unwrap();
         let report = v1_report(&w, &o, &n);
-        let tight = report.measure_along(&s, StripAxes::Sender).unwrap();
-        let aabb = report.measure_along(&s, StripAxes::EastNorth).unwrap();
+        let tight = measure_object_along(&report, &s, StripAxes::Sender).unwrap();
+        let aabb = measure_object_along(&report, &s, StripAxes::EastNorth).unwrap();
         let (re, rn) = (aabb.strips[0].r, aabb.strips[1].r);
         for strip in &tight.strips[..2] {
             // The box's extent along h_i.
@@ -489,15 +519,13 @@ proptest! {
         pose.heading_deg = Some(heading);
         pose.heading_confidence_deg = Some(heading_conf);
         let s = SenderFrame::resolve(&pose, &f, &bounds()).unwrap();
-        let o = PerceivedObjectV1 {
-            x_distance_m: x,
-            y_distance_m: y,
-            x_distance_confidence_m: Some(conf.0),
-            y_distance_confidence_m: Some(conf.1),
+        let o = ObjectView {
+            x_m: Some(measured(x, conf.0)),
+            y_m: Some(measured(y, conf.1)),
             ..bare_v1_object()
         };
-        let tight = o.measure_along(&s, StripAxes::Sender).unwrap();
-        let aabb = o.measure_along(&s, StripAxes::EastNorth).unwrap();
+        let tight = measure_object_along(&o, &s, StripAxes::Sender).unwrap();
+        let aabb = measure_object_along(&o, &s, StripAxes::EastNorth).unwrap();
         let ratio = area(&tight) / area(&aabb);
         let rotation = (2.0 * s.yaw_enu_rad()).sin().abs();
         // (Near-aligned senders can come out a hair above 1: the heading-error arc is not a
@@ -517,24 +545,27 @@ fn area(m: &Measurement) -> f64 {
 }
 
 /// A CPM v1 object at the sender's reference point with only its distances available.
-fn bare_v1_object() -> PerceivedObjectV1 {
-    PerceivedObjectV1 {
-        x_distance_m: 0.0,
-        y_distance_m: 0.0,
-        x_distance_confidence_m: None,
-        y_distance_confidence_m: None,
-        x_speed_mps: None,
-        y_speed_mps: None,
-        x_speed_confidence_mps: None,
-        y_speed_confidence_mps: None,
-        yaw_angle_deg: None,
-        yaw_angle_confidence_deg: None,
-        planar_dimension1_m: None,
-        planar_dimension1_confidence_m: None,
-        planar_dimension2_m: None,
-        planar_dimension2_confidence_m: None,
-        object_ref_point: ObjectRefPoint::Mid,
-        time_of_measurement_s: 0.0,
+fn bare_v1_object() -> ObjectView {
+    ObjectView {
+        object_id: None,
+        measurement_delta_ms: 0,
+        frame: ObjectFrame::SenderReferencePoint,
+        x_m: Some(Measured {
+            value: 0.0,
+            confidence: None,
+        }),
+        y_m: Some(Measured {
+            value: 0.0,
+            confidence: None,
+        }),
+        z_m: None,
+        velocity: None,
+        yaw_deg: None,
+        length_m: None,
+        width_m: None,
+        height_m: None,
+        reference_point: ObjectRefPoint::Mid,
+        classification: Vec::new(),
     }
 }
 
@@ -560,14 +591,13 @@ fn rotated_vehicle_strips_are_strictly_narrower_than_the_axis_aligned_box() {
         ..bounds()
     };
     let s = SenderFrame::resolve(&pose, &f, &b).unwrap();
-    let o = PerceivedObjectV1 {
-        x_distance_m: 30.0,
-        x_distance_confidence_m: Some(1.0),
-        y_distance_confidence_m: Some(1.0),
+    let o = ObjectView {
+        x_m: Some(measured(30.0, 1.0)),
+        y_m: Some(measured(0.0, 1.0)),
         ..bare_v1_object()
     };
-    let tight = o.measure_along(&s, StripAxes::Sender).unwrap();
-    let aabb = o.measure_along(&s, StripAxes::EastNorth).unwrap();
+    let tight = measure_object_along(&o, &s, StripAxes::Sender).unwrap();
+    let aabb = measure_object_along(&o, &s, StripAxes::EastNorth).unwrap();
     for strip in &tight.strips[..2] {
         assert!((strip.r - 2.0).abs() < 1e-9, "{strip:?}");
     }

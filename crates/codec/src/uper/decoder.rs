@@ -21,7 +21,7 @@ use rasn::{Codec, Decode};
 
 use super::bits::{BitReader, OutOfBits};
 
-type Result<T> = core::result::Result<T, DecodeError>;
+type DecodeResult<T> = core::result::Result<T, DecodeError>;
 
 /// Nesting allowed before the decoder gives up (rasn's own limit is 128, so rasn decides
 /// anything deeper).
@@ -104,14 +104,14 @@ impl<'a> FastDecoder<'a> {
     /// After a complete value at the start of the input: consumes the final padding to the
     /// octet boundary (X.691 §11.1; an empty value is one zero octet) and returns the number
     /// of whole octets left.
-    pub(super) fn finish_with_remainder(mut self) -> Result<usize> {
+    pub(super) fn finish_with_remainder(mut self) -> DecodeResult<usize> {
         self.padding_from(0)?;
         Ok(self.reader.remaining() / 8)
     }
 
     /// Consumes the padding of a complete encoding that started at bit `start_bit` (an octet
     /// boundary of the input).
-    fn padding_from(&mut self, start_bit: usize) -> Result<()> {
+    fn padding_from(&mut self, start_bit: usize) -> DecodeResult<()> {
         let consumed = self.reader.position() - start_bit;
         if consumed == 0 {
             if self.reader.bits(8)? != 0 {
@@ -124,7 +124,7 @@ impl<'a> FastDecoder<'a> {
     }
 
     /// One level deeper (sequence, sequence-of, choice), refused past [`MAX_DEPTH`].
-    fn enter(&mut self) -> Result<()> {
+    fn enter(&mut self) -> DecodeResult<()> {
         self.depth += 1;
         if self.depth > MAX_DEPTH {
             return Err(unsure("nesting too deep"));
@@ -139,13 +139,13 @@ impl<'a> FastDecoder<'a> {
 
     /// The extension bit, when the constraints make the type extensible.
     #[inline(always)]
-    fn extension_bit(&mut self, constraints: &Constraints) -> Result<bool> {
+    fn extension_bit(&mut self, constraints: &Constraints) -> DecodeResult<bool> {
         Ok(constraints.extensible() && self.reader.bit()?)
     }
 
     /// A normally small non-negative whole number (X.691 §11.6); the large form is left to
     /// rasn.
-    fn normally_small(&mut self) -> Result<usize> {
+    fn normally_small(&mut self) -> DecodeResult<usize> {
         if self.reader.bit()? {
             return Err(unsure("normally small number of 64 or more"));
         }
@@ -153,7 +153,7 @@ impl<'a> FastDecoder<'a> {
     }
 
     /// An unconstrained length determinant (X.691 §11.9.3.6-11.9.3.7) below 16K.
-    fn unconstrained_length(&mut self) -> Result<usize> {
+    fn unconstrained_length(&mut self) -> DecodeResult<usize> {
         if !self.reader.bit()? {
             return Ok(self.reader.bits(7)? as usize);
         }
@@ -165,7 +165,7 @@ impl<'a> FastDecoder<'a> {
 
     /// The length of a SEQUENCE OF, SET OF, string or open type under an optional size
     /// constraint (X.691 §11.9), after the extension bit; checked against the constraint.
-    fn length(&mut self, size: Option<&Extensible<Size>>) -> Result<usize> {
+    fn length(&mut self, size: Option<&Extensible<Size>>) -> DecodeResult<usize> {
         let Some(size) = size else {
             return self.unconstrained_length();
         };
@@ -192,7 +192,7 @@ impl<'a> FastDecoder<'a> {
     }
 
     /// The extension bit and the length of a size-constrained container.
-    fn container_length(&mut self, constraints: &Constraints) -> Result<usize> {
+    fn container_length(&mut self, constraints: &Constraints) -> DecodeResult<usize> {
         let extended = self.extension_bit(constraints)?;
         let size = constraints.size().filter(|_| !extended);
         self.length(size)
@@ -201,7 +201,10 @@ impl<'a> FastDecoder<'a> {
     /// Decodes `decode` inside the open type that follows (length in octets, X.691 §11.2),
     /// which must fill it exactly up to its final padding. The sequence state of the
     /// enclosing type is kept aside meanwhile.
-    fn open_type<T>(&mut self, decode: impl FnOnce(&mut Self) -> Result<T>) -> Result<T> {
+    fn open_type<T>(
+        &mut self,
+        decode: impl FnOnce(&mut Self) -> DecodeResult<T>,
+    ) -> DecodeResult<T> {
         let length = self.unconstrained_length()?;
         let start = self.reader.position();
         let end = start + length * 8;
@@ -224,7 +227,7 @@ impl<'a> FastDecoder<'a> {
     }
 
     /// The presence bit of the next root OPTIONAL/DEFAULT field.
-    fn next_root_present(&mut self) -> Result<bool> {
+    fn next_root_present(&mut self) -> DecodeResult<bool> {
         let state = &mut self.sequence;
         if state.root_left == 0 {
             return Err(unsure("optional field outside a sequence"));
@@ -237,7 +240,7 @@ impl<'a> FastDecoder<'a> {
 
     /// Reads the extension additions bitmap if this sequence has additions and it was not
     /// read yet; false when the sequence has no additions.
-    fn additions_header(&mut self) -> Result<bool> {
+    fn additions_header(&mut self) -> DecodeResult<bool> {
         if !self.sequence.extended {
             return Ok(false);
         }
@@ -279,7 +282,7 @@ impl<'a> FastDecoder<'a> {
     }
 
     /// Steps over the additions present but not decoded: those later than the type knows.
-    fn skip_remaining_additions(&mut self) -> Result<()> {
+    fn skip_remaining_additions(&mut self) -> DecodeResult<()> {
         if !self.additions_header()? {
             return Ok(());
         }
@@ -301,7 +304,7 @@ impl<'a> FastDecoder<'a> {
     /// The value of an integer of type `I` under `constraints` (X.691 §13), checked against
     /// the value constraint, as i128 before the conversion to `I`.
     #[inline(always)]
-    fn integer_i128<I: IntegerType>(&mut self, constraints: &Constraints) -> Result<i128> {
+    fn integer_i128<I: IntegerType>(&mut self, constraints: &Constraints) -> DecodeResult<i128> {
         let extended = self.extension_bit(constraints)?;
         let bounds = match constraints.value() {
             Some(value) if !extended => *value.constraint,
@@ -361,7 +364,7 @@ impl<'a> FastDecoder<'a> {
     }
 
     /// `length` octets as a two's complement number (at most 8 octets here).
-    fn twos_complement(&mut self, length: usize) -> Result<i128> {
+    fn twos_complement(&mut self, length: usize) -> DecodeResult<i128> {
         if length == 0 || length > 8 {
             return Err(unsure("integer length"));
         }
@@ -372,7 +375,7 @@ impl<'a> FastDecoder<'a> {
     }
 
     /// `length` octets as an unsigned number (at most 8 octets here).
-    fn unsigned(&mut self, length: usize) -> Result<i128> {
+    fn unsigned(&mut self, length: usize) -> DecodeResult<i128> {
         if length == 0 || length > 8 {
             return Err(unsure("integer length"));
         }
@@ -380,7 +383,10 @@ impl<'a> FastDecoder<'a> {
     }
 
     /// The octets of an OCTET STRING, UTF8String or open type under `constraints`.
-    fn octet_container(&mut self, constraints: &Constraints) -> Result<std::borrow::Cow<'a, [u8]>> {
+    fn octet_container(
+        &mut self,
+        constraints: &Constraints,
+    ) -> DecodeResult<std::borrow::Cow<'a, [u8]>> {
         let length = self.container_length(constraints)?;
         if length >= SIXTEEN_K {
             return Err(unsure("fragmented octets"));
@@ -396,7 +402,7 @@ impl<'a> FastDecoder<'a> {
         constraints: &Constraints,
         width: u32,
         character: impl Fn(u8) -> Option<u8>,
-    ) -> Result<Vec<u8>> {
+    ) -> DecodeResult<Vec<u8>> {
         if constraints.permitted_alphabet().is_some() {
             return Err(unsure("string with a permitted alphabet"));
         }
@@ -418,7 +424,7 @@ impl<'a> FastDecoder<'a> {
         is_extensible: bool,
         fields: &Fields<RC>,
         extended_fields: Option<&Fields<EC>>,
-    ) -> Result<SequenceState> {
+    ) -> DecodeResult<SequenceState> {
         let extended = is_extensible && self.reader.bit()?;
         let optional = fields.number_of_optional_and_default_fields();
         if optional > 64 {
@@ -452,7 +458,7 @@ impl<'a> FastDecoder<'a> {
 
     /// The alternative's tag at `index` among `variants` (all leaves: nested untagged
     /// choices are left to rasn by [`rasn::Decoder::decode_choice`]).
-    fn alternative(variants: &[TagTree], index: usize) -> Result<Tag> {
+    fn alternative(variants: &[TagTree], index: usize) -> DecodeResult<Tag> {
         match variants.get(index) {
             Some(TagTree::Leaf(tag)) => Ok(*tag),
             _ => Err(unsure("choice index")),
@@ -460,7 +466,10 @@ impl<'a> FastDecoder<'a> {
     }
 
     /// `D` decoded as an optional field: its presence bit, then `decode`.
-    fn optional<D>(&mut self, decode: impl FnOnce(&mut Self) -> Result<D>) -> Result<Option<D>> {
+    fn optional<D>(
+        &mut self,
+        decode: impl FnOnce(&mut Self) -> DecodeResult<D>,
+    ) -> DecodeResult<Option<D>> {
         if self.next_root_present()? {
             decode(self).map(Some)
         } else {
@@ -470,7 +479,10 @@ impl<'a> FastDecoder<'a> {
 
     /// `D` decoded as an extension addition: its bit in the additions bitmap, then `decode`
     /// inside its open type.
-    fn addition<D>(&mut self, decode: impl FnOnce(&mut Self) -> Result<D>) -> Result<Option<D>> {
+    fn addition<D>(
+        &mut self,
+        decode: impl FnOnce(&mut Self) -> DecodeResult<D>,
+    ) -> DecodeResult<Option<D>> {
         if !self.additions_header()? || !self.next_addition_present() {
             return Ok(None);
         }
@@ -487,12 +499,16 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         Codec::Uper
     }
 
-    fn decode_any(&mut self, _: Tag) -> Result<types::Any> {
+    fn decode_any(&mut self, _: Tag) -> DecodeResult<types::Any> {
         let octets = self.octet_container(&Constraints::default())?;
         Ok(types::Any::new(octets.into_owned()))
     }
 
-    fn decode_bit_string(&mut self, _: Tag, constraints: &Constraints) -> Result<types::BitString> {
+    fn decode_bit_string(
+        &mut self,
+        _: Tag,
+        constraints: &Constraints,
+    ) -> DecodeResult<types::BitString> {
         let length = self.container_length(constraints)?;
         if length >= SIXTEEN_K {
             return Err(unsure("fragmented bits"));
@@ -510,11 +526,11 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         Ok(bits)
     }
 
-    fn decode_bool(&mut self, _: Tag) -> Result<bool> {
+    fn decode_bool(&mut self, _: Tag) -> DecodeResult<bool> {
         Ok(self.reader.bit()?)
     }
 
-    fn decode_enumerated<E: Enumerated>(&mut self, _: Tag) -> Result<E> {
+    fn decode_enumerated<E: Enumerated>(&mut self, _: Tag) -> DecodeResult<E> {
         let extended = E::EXTENDED_VARIANTS.is_some() && self.reader.bit()?;
         if extended {
             let index = self.normally_small()?;
@@ -525,20 +541,24 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         E::from_enumeration_index(index).ok_or_else(|| unsure("enumeration index"))
     }
 
-    fn decode_integer<I: IntegerType>(&mut self, _: Tag, constraints: &Constraints) -> Result<I> {
+    fn decode_integer<I: IntegerType>(
+        &mut self,
+        _: Tag,
+        constraints: &Constraints,
+    ) -> DecodeResult<I> {
         let value = self.integer_i128::<I>(constraints)?;
         I::try_from(value).map_err(|_| unsure("integer does not fit its type"))
     }
 
-    fn decode_real<R: types::RealType>(&mut self, _: Tag, _: &Constraints) -> Result<R> {
+    fn decode_real<R: types::RealType>(&mut self, _: Tag, _: &Constraints) -> DecodeResult<R> {
         Err(unsure("REAL"))
     }
 
-    fn decode_null(&mut self, _: Tag) -> Result<()> {
+    fn decode_null(&mut self, _: Tag) -> DecodeResult<()> {
         Ok(())
     }
 
-    fn decode_object_identifier(&mut self, _: Tag) -> Result<types::ObjectIdentifier> {
+    fn decode_object_identifier(&mut self, _: Tag) -> DecodeResult<types::ObjectIdentifier> {
         Err(unsure("OBJECT IDENTIFIER"))
     }
 
@@ -547,11 +567,11 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         _: Tag,
         _: Option<DF>,
         decode_fn: F,
-    ) -> Result<D>
+    ) -> DecodeResult<D>
     where
         D: Constructed<RC, EC>,
         DF: FnOnce() -> D,
-        F: FnOnce(&mut Self::AnyDecoder<RC, EC>) -> Result<D>,
+        F: FnOnce(&mut Self::AnyDecoder<RC, EC>) -> DecodeResult<D>,
     {
         self.enter()?;
         let state =
@@ -572,7 +592,7 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         &mut self,
         _: Tag,
         constraints: &Constraints,
-    ) -> Result<Vec<D>> {
+    ) -> DecodeResult<Vec<D>> {
         self.enter()?;
         let length = self.container_length(constraints)?;
         if length >= SIXTEEN_K {
@@ -593,11 +613,15 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         &mut self,
         _: Tag,
         _: &Constraints,
-    ) -> Result<types::SetOf<D>> {
+    ) -> DecodeResult<types::SetOf<D>> {
         Err(unsure("SET OF"))
     }
 
-    fn decode_octet_string<'b, T>(&'b mut self, _: Tag, constraints: &Constraints) -> Result<T>
+    fn decode_octet_string<'b, T>(
+        &'b mut self,
+        _: Tag,
+        constraints: &Constraints,
+    ) -> DecodeResult<T>
     where
         T: From<&'b [u8]> + From<Vec<u8>>,
     {
@@ -607,25 +631,41 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         })
     }
 
-    fn decode_utf8_string(&mut self, _: Tag, _: &Constraints) -> Result<types::Utf8String> {
+    fn decode_utf8_string(&mut self, _: Tag, _: &Constraints) -> DecodeResult<types::Utf8String> {
         // X.691 §30.6: no constraint on a UTF8String is PER-visible.
         let octets = self.octet_container(&Constraints::default())?;
         String::from_utf8(octets.into_owned()).map_err(|_| unsure("UTF8String not UTF-8"))
     }
 
-    fn decode_visible_string(&mut self, _: Tag, _: &Constraints) -> Result<types::VisibleString> {
+    fn decode_visible_string(
+        &mut self,
+        _: Tag,
+        _: &Constraints,
+    ) -> DecodeResult<types::VisibleString> {
         Err(unsure("VisibleString"))
     }
 
-    fn decode_general_string(&mut self, _: Tag, _: &Constraints) -> Result<types::GeneralString> {
+    fn decode_general_string(
+        &mut self,
+        _: Tag,
+        _: &Constraints,
+    ) -> DecodeResult<types::GeneralString> {
         Err(unsure("GeneralString"))
     }
 
-    fn decode_graphic_string(&mut self, _: Tag, _: &Constraints) -> Result<types::GraphicString> {
+    fn decode_graphic_string(
+        &mut self,
+        _: Tag,
+        _: &Constraints,
+    ) -> DecodeResult<types::GraphicString> {
         Err(unsure("GraphicString"))
     }
 
-    fn decode_ia5_string(&mut self, _: Tag, constraints: &Constraints) -> Result<types::Ia5String> {
+    fn decode_ia5_string(
+        &mut self,
+        _: Tag,
+        constraints: &Constraints,
+    ) -> DecodeResult<types::Ia5String> {
         // X.691 §30.5.4: all 128 characters fit 7 bits, so each is sent as its own value.
         let characters = self.characters(constraints, 7, Some)?;
         types::Ia5String::from_iso646_bytes(&characters).map_err(|_| unsure("IA5 character"))
@@ -635,7 +675,7 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         &mut self,
         _: Tag,
         _: &Constraints,
-    ) -> Result<types::PrintableString> {
+    ) -> DecodeResult<types::PrintableString> {
         Err(unsure("PrintableString"))
     }
 
@@ -643,7 +683,7 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         &mut self,
         _: Tag,
         constraints: &Constraints,
-    ) -> Result<types::NumericString> {
+    ) -> DecodeResult<types::NumericString> {
         // X.691 §30.5.4: "9" (57) does not fit the 4 bits that 11 characters need, so each
         // character is sent as its index in " 0123456789".
         let characters = self.characters(constraints, 4, |index| match index {
@@ -654,15 +694,19 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         types::NumericString::from_bytes(&characters).map_err(|_| unsure("numeric character"))
     }
 
-    fn decode_teletex_string(&mut self, _: Tag, _: &Constraints) -> Result<types::TeletexString> {
+    fn decode_teletex_string(
+        &mut self,
+        _: Tag,
+        _: &Constraints,
+    ) -> DecodeResult<types::TeletexString> {
         Err(unsure("TeletexString"))
     }
 
-    fn decode_bmp_string(&mut self, _: Tag, _: &Constraints) -> Result<types::BmpString> {
+    fn decode_bmp_string(&mut self, _: Tag, _: &Constraints) -> DecodeResult<types::BmpString> {
         Err(unsure("BMPString"))
     }
 
-    fn decode_explicit_prefix<D: Decode>(&mut self, tag: Tag) -> Result<D> {
+    fn decode_explicit_prefix<D: Decode>(&mut self, tag: Tag) -> DecodeResult<D> {
         if D::IS_CHOICE {
             D::decode(self)
         } else {
@@ -670,19 +714,22 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         }
     }
 
-    fn decode_optional_with_explicit_prefix<D: Decode>(&mut self, tag: Tag) -> Result<Option<D>> {
+    fn decode_optional_with_explicit_prefix<D: Decode>(
+        &mut self,
+        tag: Tag,
+    ) -> DecodeResult<Option<D>> {
         self.optional(|d| D::decode_with_tag(d, tag))
     }
 
-    fn decode_utc_time(&mut self, _: Tag) -> Result<types::UtcTime> {
+    fn decode_utc_time(&mut self, _: Tag) -> DecodeResult<types::UtcTime> {
         Err(unsure("UTCTime"))
     }
 
-    fn decode_generalized_time(&mut self, _: Tag) -> Result<types::GeneralizedTime> {
+    fn decode_generalized_time(&mut self, _: Tag) -> DecodeResult<types::GeneralizedTime> {
         Err(unsure("GeneralizedTime"))
     }
 
-    fn decode_date(&mut self, _: Tag) -> Result<types::Date> {
+    fn decode_date(&mut self, _: Tag) -> DecodeResult<types::Date> {
         Err(unsure("DATE"))
     }
 
@@ -691,17 +738,17 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         _: Tag,
         _: D,
         _: F,
-    ) -> Result<SET>
+    ) -> DecodeResult<SET>
     where
         SET: Decode + Constructed<RC, EC>,
         FIELDS: Decode,
-        D: Fn(&mut Self::AnyDecoder<RC, EC>, usize, Tag) -> Result<FIELDS>,
-        F: FnOnce(Vec<FIELDS>) -> Result<SET>,
+        D: Fn(&mut Self::AnyDecoder<RC, EC>, usize, Tag) -> DecodeResult<FIELDS>,
+        F: FnOnce(Vec<FIELDS>) -> DecodeResult<SET>,
     {
         Err(unsure("SET"))
     }
 
-    fn decode_choice<D: DecodeChoice>(&mut self, constraints: &Constraints) -> Result<D> {
+    fn decode_choice<D: DecodeChoice>(&mut self, constraints: &Constraints) -> DecodeResult<D> {
         if D::VARIANTS
             .iter()
             .chain(D::EXTENDED_VARIANTS.unwrap_or(&[]))
@@ -729,18 +776,18 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         result
     }
 
-    fn decode_optional<D: Decode>(&mut self) -> Result<Option<D>> {
+    fn decode_optional<D: Decode>(&mut self) -> DecodeResult<Option<D>> {
         self.optional(|d| D::decode(d))
     }
 
-    fn decode_optional_with_tag<D: Decode>(&mut self, tag: Tag) -> Result<Option<D>> {
+    fn decode_optional_with_tag<D: Decode>(&mut self, tag: Tag) -> DecodeResult<Option<D>> {
         self.optional(|d| D::decode_with_tag(d, tag))
     }
 
     fn decode_optional_with_constraints<D: Decode>(
         &mut self,
         constraints: &Constraints,
-    ) -> Result<Option<D>> {
+    ) -> DecodeResult<Option<D>> {
         self.optional(|d| D::decode_with_constraints(d, constraints))
     }
 
@@ -748,7 +795,7 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         &mut self,
         tag: Tag,
         constraints: &Constraints,
-    ) -> Result<Option<D>> {
+    ) -> DecodeResult<Option<D>> {
         self.optional(|d| D::decode_with_tag_and_constraints(d, tag, constraints))
     }
 
@@ -756,7 +803,7 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         &mut self,
         _: Tag,
         constraints: &Constraints,
-    ) -> Result<Option<D>> {
+    ) -> DecodeResult<Option<D>> {
         self.addition(|d| D::decode_with_constraints(d, constraints))
     }
 
@@ -764,7 +811,7 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         &mut self,
         _: Tag,
         constraints: &Constraints,
-    ) -> Result<Option<D>> {
+    ) -> DecodeResult<Option<D>> {
         self.addition(|d| D::decode_with_constraints(d, constraints))
     }
 
@@ -774,7 +821,7 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         D: Decode + Constructed<RC, EC>,
     >(
         &mut self,
-    ) -> Result<Option<D>> {
+    ) -> DecodeResult<Option<D>> {
         self.addition(|d| D::decode(d))
     }
 }

@@ -8,7 +8,7 @@ use crate::error::MessageType;
 /// The SI view of an ITS-Container v2 reference position (CAM, DENM, CPM v1).
 pub(super) fn position(position: &ReferencePosition) -> GeoPosition {
     let ellipse = &position.position_confidence_ellipse;
-    GeoPosition::from_raw(
+    super::geo_position(
         position.latitude.0,
         position.longitude.0,
         position.altitude.altitude_value.0,
@@ -22,20 +22,13 @@ pub(super) fn position(position: &ReferencePosition) -> GeoPosition {
 pub(super) fn view(cam: &CAM) -> MessageView {
     let parameters = &cam.cam.cam_parameters;
     let basic = &parameters.basic_container;
-    let mut view = MessageView {
-        message: MessageType::Cam,
-        station_id: cam.header.station_id.0,
-        station_type: StationType::from_code(basic.station_type.0),
-        time: GenerationTime::DeltaMs(cam.cam.generation_delta_time.0),
-        reference_position: position(&basic.reference_position),
-        heading_deg: None,
-        heading_confidence_deg: None,
-        speed_mps: None,
-        speed_confidence_mps: None,
-        vehicle_length_m: None,
-        vehicle_width_m: None,
-        objects: Vec::new(),
-    };
+    let mut view = MessageView::new(
+        MessageType::Cam,
+        cam.header.station_id.0,
+        StationType::from_code(basic.station_type.0),
+        GenerationTime::DeltaMs(cam.cam.generation_delta_time.0),
+        position(&basic.reference_position),
+    );
     if let HighFrequencyContainer::basicVehicleContainerHighFrequency(hf) =
         &parameters.high_frequency_container
     {

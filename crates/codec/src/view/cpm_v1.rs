@@ -22,23 +22,19 @@ pub(super) fn view(cpm: &CPM) -> MessageView {
     let parameters = &cpm.cpm.cpm_parameters;
     let management = &parameters.management_container;
     let mut view = MessageView {
-        message: MessageType::CpmV1,
-        station_id: cpm.header.station_id.0,
-        station_type: StationType::from_code(management.station_type.0),
-        time: GenerationTime::DeltaMs(cpm.cpm.generation_delta_time.0),
-        reference_position: position(&management.reference_position),
-        heading_deg: None,
-        heading_confidence_deg: None,
-        speed_mps: None,
-        speed_confidence_mps: None,
-        vehicle_length_m: None,
-        vehicle_width_m: None,
         objects: parameters
             .perceived_object_container
             .iter()
             .flat_map(|container| container.0.iter())
             .map(object)
             .collect(),
+        ..MessageView::new(
+            MessageType::CpmV1,
+            cpm.header.station_id.0,
+            StationType::from_code(management.station_type.0),
+            GenerationTime::DeltaMs(cpm.cpm.generation_delta_time.0),
+            position(&management.reference_position),
+        )
     };
     if let Some(StationDataContainer::originatingVehicleContainer(vehicle)) =
         &parameters.station_data_container
@@ -95,19 +91,8 @@ fn dimension(d: &ObjectDimension) -> Option<Measured> {
 }
 
 fn reference_point(code: u8) -> ObjectRefPoint {
-    use ObjectRefPoint::*;
-    match code {
-        1 => BottomLeft,
-        2 => MidLeft,
-        3 => TopLeft,
-        4 => BottomMid,
-        5 => TopMid,
-        6 => BottomRight,
-        7 => MidRight,
-        8 => TopRight,
-        // 0 (mid); the ASN.1 constraint (0..8) rules out anything else.
-        _ => Mid,
-    }
+    // The ASN.1 constraint (0..8) rules out any other code.
+    ObjectRefPoint::from_code(code).unwrap_or_default()
 }
 
 /// ClassConfidence: percent 0..100, 101 unavailable.

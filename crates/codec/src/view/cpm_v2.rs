@@ -53,7 +53,7 @@ pub(super) fn view(cpm: &CpmV2) -> MessageView {
 
 fn position(position: &ReferencePosition) -> GeoPosition {
     let ellipse = &position.position_confidence_ellipse;
-    GeoPosition::from_raw(
+    super::geo_position(
         position.latitude.0,
         position.longitude.0,
         position.altitude.altitude_value.0,

@@ -1,108 +1,22 @@
 //! One publication step: every live track predicted to a common time, grouped into road users
-//! by set intersection, fused, with its occupancy set, in ENU and in the ego frame.
+//! by set intersection, fused, with its occupancy set, in ENU and in the ego frame
+//! ([`fuse_tracks`]); the published records are in `records`, the ego's pose in `ego`.
 
-use nalgebra::{Matrix2xX, Vector2};
-use serde::Serialize;
+mod ego;
+mod records;
+
 use v2xgw_estimator::{
     fuse, intersects, occupancy, Associator, Estimate, Footprint, FusedFrom, FusionOptions,
-    HeadingInterval, TrackKey, Zonotope, POSITION_COORDS,
+    HeadingInterval, LengthInterval, TrackKey, Zonotope,
 };
-use v2xgw_frames::{EgoPose, LengthInterval};
+use v2xgw_frames::EgoPose;
 
-use super::reports::class_of_station;
+use super::classes::class_of_station;
 use super::tracks::{station_key, TrackEntry, TrackTable};
-
-/// A state set as published: centre and generators (columns), in the axes its parent names,
-/// with the area and vertices of its position projection.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SetRecord {
-    /// Centre.
-    pub centre: Vec<f64>,
-    /// Generators, one array per generator (column).
-    pub generators: Vec<Vec<f64>>,
-    /// Exact area of the projection onto the first two (position) coordinates, m^2.
-    pub position_area_m2: f64,
-    /// Vertices of that projection in counter-clockwise order, m.
-    pub position_vertices: Vec<[f64; 2]>,
-}
-
-/// A 2-D set with its area and vertices.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct AreaRecord {
-    /// Centre, m.
-    pub centre: Vec<f64>,
-    /// Generators, m.
-    pub generators: Vec<Vec<f64>>,
-    /// Exact area, m^2.
-    pub area_m2: f64,
-    /// Vertices in counter-clockwise order, m.
-    pub vertices: Vec<[f64; 2]>,
-}
-
-/// One contributing track.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SourceRecord {
-    /// Sending station.
-    pub station_id: u32,
-    /// The sender's object id; `None` for the station's own report (its CAM).
-    pub object_id: Option<u16>,
-    /// The sender's station type.
-    pub station_type: String,
-    /// Whether the source is the ego's own perception.
-    pub local: bool,
-    /// Time since the track's latest update, ms.
-    pub age_ms: f64,
-}
-
-/// Consistency flags of a fused object.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub struct Flags {
-    /// Strips rejected as inconsistent over the contributing tracks' lives.
-    pub inconsistent_strips: u64,
-    /// Some contributing track's latest update rejected a strip or its heading.
-    pub recently_inconsistent: bool,
-    /// Some contributing measurement used a configured fallback bound.
-    pub fallbacks: bool,
-    /// The sources' heading intervals did not intersect (the widest was used).
-    pub heading_conflict: bool,
-    /// The sources' size bounds did not intersect (the widest were used).
-    pub footprint_conflict: bool,
-    /// The published set is one input's, not the combination (which was no smaller).
-    pub single_input: bool,
-    /// Another station's view of the ego itself, possibly: the fused set meets the ego's own
-    /// state set and every source's size and heading bounds meet the ego's (no source is the
-    /// ego's own perception). Kept, not dropped: a road user right beside the ego can look the
-    /// same.
-    pub may_be_ego: bool,
-}
-
-/// A fused road user, the unit of output.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FusedObject {
-    /// Stable id of the road user.
-    pub fused_id: u64,
-    /// Road-user class name.
-    pub class: String,
-    /// Time of validity, TimestampIts ms.
-    pub time_its_ms: f64,
-    /// State set, axes `[east_m, north_m, speed_mps]` at the ENU origin.
-    pub state_enu: SetRecord,
-    /// State set in the ego frame, axes `[forward_m, left_m, speed_mps]`; `None` without an
-    /// ego pose.
-    pub state_ego: Option<SetRecord>,
-    /// Occupancy set (position set plus footprint), `[east_m, north_m]`.
-    pub occupancy_enu: AreaRecord,
-    /// Occupancy set in the ego frame, `[forward_m, left_m]`.
-    pub occupancy_ego: Option<AreaRecord>,
-    /// Heading interval: centre, degrees clockwise from north (ETSI).
-    pub heading_deg: f64,
-    /// Heading interval half-width, degrees (180: unknown).
-    pub heading_half_width_deg: f64,
-    /// The tracks fused.
-    pub sources: Vec<SourceRecord>,
-    /// Consistency flags.
-    pub flags: Flags,
-}
+pub use ego::EgoPrediction;
+use ego::{ego_set, ego_zonotope};
+use records::{area_record, set_record};
+pub use records::{AreaRecord, Flags, FusedObject, SetRecord, SourceRecord};
 
 /// What one step needs besides the tracks.
 pub struct StepContext<'a> {
@@ -129,7 +43,7 @@ pub fn step_time_ms(tracks: &TrackTable, now_ms: f64) -> f64 {
 
 /// Fuses every live track at `step_time_ms` into road users: each group's fused state set,
 /// and its occupancy set reduced to the configured order.
-pub fn step(
+pub fn fuse_tracks(
     tracks: &TrackTable,
     associator: &mut Associator,
     context: &StepContext<'_>,
@@ -181,12 +95,7 @@ pub fn step(
             group.members.iter().map(|&i| headings[i]).collect();
         let (heading, heading_conflict) = common_heading(&member_headings);
         let (length, width, footprint_conflict) = common_footprint(&entries);
-        let footprint = Footprint {
-            length: length.mid_m(),
-            width: width.mid_m(),
-            length_bound: length.half_m(),
-            width_bound: width.half_m(),
-        };
+        let footprint = Footprint { length, width };
         // Girard reduction encloses the set, so the published occupancy stays sound while its
         // size (generators, vertices, datagram bytes) stays bounded.
         let occupied = occupancy(&fusion.set, &footprint, &heading)
@@ -258,10 +167,7 @@ fn same_road_user_possible(
     heading_a: &HeadingInterval,
     heading_b: &HeadingInterval,
 ) -> bool {
-    let meet = |x: &LengthInterval, y: &LengthInterval| x.lo_m <= y.hi_m && y.lo_m <= x.hi_m;
-    meet(&a.length, &b.length)
-        && meet(&a.width, &b.width)
-        && heading_a.intersect(heading_b).is_some()
+    a.length.meets(&b.length) && a.width.meets(&b.width) && heading_a.intersect(heading_b).is_some()
 }
 
 /// Whether `key` is the ego's own track.
@@ -338,88 +244,5 @@ fn source_record(key: &TrackKey, e: &TrackEntry, context: &StepContext<'_>) -> S
         station_type: class_of_station(e.sender_type),
         local: station_id == context.ego_station_id,
         age_ms: context.now_ms - e.updated_ms,
-    }
-}
-
-/// Centre and generator columns of `z`.
-fn columns(z: &Zonotope) -> (Vec<f64>, Vec<Vec<f64>>) {
-    (
-        z.center().iter().copied().collect(),
-        z.generators()
-            .column_iter()
-            .map(|g| g.iter().copied().collect())
-            .collect(),
-    )
-}
-
-fn set_record(z: &Zonotope) -> Result<SetRecord, String> {
-    let (centre, generators) = columns(z);
-    let position = z.project(&POSITION_COORDS).map_err(|e| e.to_string())?;
-    Ok(SetRecord {
-        centre,
-        generators,
-        position_area_m2: position.area().map_err(|e| e.to_string())?,
-        position_vertices: position.vertices_2d().map_err(|e| e.to_string())?,
-    })
-}
-
-fn area_record(z: &Zonotope) -> Result<AreaRecord, String> {
-    let (centre, generators) = columns(z);
-    Ok(AreaRecord {
-        centre,
-        generators,
-        area_m2: z.area().map_err(|e| e.to_string())?,
-        vertices: z.vertices_2d().map_err(|e| e.to_string())?,
-    })
-}
-
-fn ego_zonotope(ego: &EgoPose, z: &Zonotope) -> Result<Zonotope, String> {
-    let (c, g) = ego
-        .to_ego(z.center(), z.generators())
-        .map_err(|e| e.to_string())?;
-    Zonotope::new(c, g).map_err(|e| e.to_string())
-}
-
-fn ego_set(ego: &EgoPose, z: &Zonotope) -> Result<SetRecord, String> {
-    set_record(&ego_zonotope(ego, z)?)
-}
-
-/// The ego's own track predicted to a step's time: its box-centre state set and heading
-/// interval, both holding the truth.
-pub struct EgoPrediction<'a> {
-    /// The ego's track.
-    pub entry: &'a TrackEntry,
-    /// Its state set at the step's time.
-    pub set: Zonotope,
-    /// Its heading interval at the step's time.
-    pub heading: HeadingInterval,
-}
-
-impl<'a> EgoPrediction<'a> {
-    /// Predicts the ego's track `entry` to `time_s`.
-    pub fn new(entry: &'a TrackEntry, time_s: f64) -> Result<Self, String> {
-        let (set, heading) = entry.track.predicted(time_s).map_err(|e| e.to_string())?;
-        Ok(Self {
-            entry,
-            set,
-            heading,
-        })
-    }
-
-    /// The ego pose it gives: the position set as the centre's uncertainty, the heading
-    /// interval as the yaw bound, so the ego-frame sets stay sound.
-    pub fn pose(&self) -> EgoPose {
-        let c = self.set.center();
-        let g = self.set.generators();
-        let mut generators = Matrix2xX::zeros(g.ncols());
-        for j in 0..g.ncols() {
-            generators.set_column(j, &Vector2::new(g[(0, j)], g[(1, j)]));
-        }
-        EgoPose {
-            centre_enu_m: Vector2::new(c[0], c[1]),
-            yaw_rad: self.heading.theta(),
-            yaw_bound_rad: self.heading.half_width(),
-            position_generators_m: generators,
-        }
     }
 }

@@ -1,0 +1,87 @@
+//! A CPM (v1 or v2): each perceived object updates the track (sender, object id).
+
+use v2xgw_estimator::TrackKey;
+use v2xgw_frames::{measure_object, SenderFrame, StationPose};
+use v2xgw_its::{MessageView, ObjectView, StationType};
+
+use super::accounting::Outcome;
+use super::classes::class_of_object;
+use super::publish::is_ego;
+use super::reasons::{Decoded, DropReason};
+use super::tracks::Report;
+use super::Pipeline;
+
+impl Pipeline {
+    /// Tracks every object of a CPM generated at `generated_ms` (TimestampIts ms); each one
+    /// is counted as tracked or dropped, and all of them are dropped when the sender cannot
+    /// be placed.
+    pub(super) fn on_cpm(
+        &mut self,
+        view: &MessageView,
+        kind: Decoded,
+        generated_ms: f64,
+        now_ms: f64,
+    ) -> Outcome {
+        self.accounting.objects_in += view.objects.len() as u64;
+        let sender = match self.cpm_sender(view) {
+            Ok(sender) => sender,
+            Err(reason) => {
+                for _ in &view.objects {
+                    self.accounting.drop_object(reason);
+                }
+                return Outcome::Dropped(reason);
+            }
+        };
+        for object in &view.objects {
+            match self.track_object(view.station_id, &sender, object, generated_ms, now_ms) {
+                Ok(()) => self.accounting.objects_tracked += 1,
+                Err(reason) => self.accounting.drop_object(reason),
+            }
+        }
+        Outcome::Decoded(kind)
+    }
+
+    /// The CPM sender's frame.
+    fn cpm_sender(&self, view: &MessageView) -> Result<SenderFrame, DropReason> {
+        let frame = self.frame.ok_or(DropReason::NoOriginYet)?;
+        let mut pose = StationPose::from_view(view, frame.origin().alt_m)
+            .map_err(|e| DropReason::of_sender(&e))?;
+        // A CPM v2 names no station type (only vehicle or RSU by its container): the type
+        // the same station gave in its CAMs selects the tighter bounds of that type.
+        if pose.station_type == StationType::Unknown {
+            if let Some(known) = self.station_types.get(&view.station_id) {
+                pose.station_type = *known;
+            }
+        }
+        self.resolve_sender(&pose, &frame)
+    }
+
+    fn track_object(
+        &mut self,
+        station_id: u32,
+        sender: &SenderFrame,
+        object: &ObjectView,
+        generated_ms: f64,
+        now_ms: f64,
+    ) -> Result<(), DropReason> {
+        let id = object.object_id.ok_or(DropReason::NoObjectId)?;
+        let measurement = measure_object(object, sender).map_err(|e| DropReason::of_object(&e))?;
+        let class = class_of_object(object);
+        let report = Report {
+            config: self.settings.track_config(&class),
+            class,
+            sender_type: sender.pose.station_type,
+            measurement: &measurement,
+            time_s: (generated_ms + measurement.time_offset_s * 1000.0) / 1000.0,
+            received_ms: now_ms,
+        };
+        let key = TrackKey {
+            source: u64::from(station_id),
+            object: u64::from(id),
+        };
+        debug_assert!(!is_ego(&key, self.settings.ego_station_id));
+        self.tracks
+            .update(key, report, self.settings.max_objects)
+            .map_err(|e| DropReason::from(&e))
+    }
+}
