@@ -2,8 +2,12 @@
 
 use std::collections::BTreeMap;
 
-use serde::Deserialize;
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer};
+use v2xgw_codec::link::Framing;
 use v2xgw_frames::StationBounds;
+
+use super::spec;
 
 /// The whole configuration file.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -97,7 +101,8 @@ pub struct Input {
     pub name: String,
     /// Bind address `ip:port` (IPv4 or `[IPv6]:port`).
     pub bind: String,
-    /// What a datagram holds.
+    /// What a datagram holds: one of [`Framing::OVER_UDP`].
+    #[serde(deserialize_with = "framing_over_udp")]
     pub framing: Framing,
     /// Multicast group to join (an IP address of the bind address's family), if any.
     pub multicast_group: Option<String>,
@@ -112,22 +117,16 @@ pub struct Input {
     pub allow: Option<Vec<String>>,
 }
 
-/// Framing of the datagrams of one input (the codec's link layers).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Framing {
-    /// Cohda-style C2P records (the OBU's UDP 7943 stream).
-    C2p,
-    /// Ethernet frames carrying GeoNetworking.
-    Ethernet,
-    /// GeoNetworking packets.
-    Gn,
-    /// BTP packets.
-    Btp,
-    /// Bare facilities PDUs (UPER).
-    Facilities,
-    /// Detect per datagram.
-    Auto,
+/// One of [`Framing::OVER_UDP`], by its name. Any other name, a capture-only framing's too,
+/// is serde's unknown-variant error listing only those, so that a typo is never suggested to
+/// be a framing that is refused.
+fn framing_over_udp<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Framing, D::Error> {
+    let name = String::deserialize(deserializer)?;
+    Framing::OVER_UDP
+        .iter()
+        .copied()
+        .find(|framing| framing.name() == name)
+        .ok_or_else(|| D::Error::unknown_variant(&name, &spec::FRAMINGS))
 }
 
 /// `[object_classes.<name>]`: the motion bounds of one road-user class.

@@ -5,6 +5,8 @@
 
 use std::fmt;
 
+use v2xgw_codec::link::Framing;
+
 use super::locate::{KeyPath, Segment};
 
 /// What a key's value must be.
@@ -152,8 +154,16 @@ impl KeySpec {
     }
 }
 
-/// The framings of `inputs[].framing`, as written in TOML.
-pub const FRAMINGS: &[&str] = &["c2p", "ethernet", "gn", "btp", "facilities", "auto"];
+/// The names of `inputs[].framing`'s values: the codec's framings over UDP.
+pub const FRAMINGS: [&str; Framing::OVER_UDP.len()] = {
+    let mut names = [""; Framing::OVER_UDP.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = Framing::OVER_UDP[i].name();
+        i += 1;
+    }
+    names
+};
 
 /// The pose sources of `ego.pose_source`, as written in TOML.
 pub const POSE_SOURCES: &[&str] = &["cam", "nav", "fixed"];
@@ -307,7 +317,7 @@ pub const KEYS: &[KeySpec] = &[
     ),
     key(
         "inputs[].framing",
-        Kind::Choice(FRAMINGS),
+        Kind::Choice(&FRAMINGS),
         "what one datagram holds",
     ),
     key(

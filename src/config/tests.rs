@@ -5,9 +5,10 @@ use serde::de::value::{Error as ValueError, StrDeserializer};
 use serde::de::IntoDeserializer;
 use serde::Deserialize;
 use toml::de::{DeTable, DeValue};
+use v2xgw_codec::link::Framing;
 
 use super::locate::KeyPath;
-use super::schema::{Framing, LogLevel, PoseSource};
+use super::schema::{LogLevel, PoseSource};
 use super::*;
 
 const EXAMPLE: &str = include_str!("../../config/v2xgw.toml");
@@ -150,16 +151,39 @@ fn the_spec_choices_are_the_schema_enums() {
         let deserializer: StrDeserializer<'de, ValueError> = name.into_deserializer();
         T::deserialize(deserializer)
     }
-    for name in spec::FRAMINGS {
-        assert!(parse::<Framing>(name).is_ok(), "{name}");
-    }
     for name in spec::POSE_SOURCES {
         assert!(parse::<PoseSource>(name).is_ok(), "{name}");
     }
     for name in spec::LOG_LEVELS {
         assert!(parse::<LogLevel>(name).is_ok(), "{name}");
     }
-    assert!(parse::<Framing>("udp").is_err());
+    assert!(parse::<PoseSource>("gps").is_err());
+}
+
+#[test]
+fn an_input_takes_the_framings_over_udp_and_refuses_the_capture_only_ones() {
+    for framing in Framing::ALL {
+        let line = format!("framing = \"{framing}\"");
+        let text = edit(&[("framing = \"c2p\"", line.as_str())]);
+        let refused = format!(
+            "{}key `inputs[0].framing`: unknown value \"{framing}\"; allowed: \"c2p\", \
+             \"ethernet\", \"gn\", \"btp\", \"facilities\" or \"auto\" (what one datagram holds)",
+            at(&text, &line, "\"")
+        );
+        match load("FILE", &text) {
+            Ok(config) => {
+                assert!(Framing::OVER_UDP.contains(framing), "{framing} accepted");
+                assert_eq!(config.inputs[0].framing, *framing);
+            }
+            Err(_) => {
+                assert!(!Framing::OVER_UDP.contains(framing), "{framing} refused");
+                assert_eq!(messages(&text), [refused]);
+            }
+        }
+    }
+    // A typo is suggested only a framing that is accepted.
+    let typo = messages(&edit(&[("framing = \"c2p\"", "framing = \"ieee8021\"")]));
+    assert!(!typo[0].contains("did you mean"), "{typo:?}");
 }
 
 #[test]

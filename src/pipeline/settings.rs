@@ -4,11 +4,11 @@
 use std::collections::BTreeMap;
 use std::net::IpAddr;
 
-use v2xgw_codec::link::Framing as LinkFraming;
+use v2xgw_codec::link::Framing;
 use v2xgw_estimator::{Gain, MotionBounds, TrackConfig};
 use v2xgw_frames::{BoundsConfig, StationType};
 
-use crate::config::{Config, Framing, PoseSource};
+use crate::config::{Config, PoseSource};
 
 /// How often fused objects are published, ms of the receive clock.
 pub const PUBLISH_PERIOD_MS: f64 = 100.0;
@@ -21,7 +21,7 @@ pub struct InputSettings {
     /// The UDP port it is bound to.
     pub port: u16,
     /// Framing of its datagrams.
-    pub framing: LinkFraming,
+    pub framing: Framing,
     /// Accepted source addresses; `None`: any.
     pub allow: Option<Vec<IpAddr>>,
 }
@@ -86,7 +86,7 @@ impl Settings {
                 Ok(InputSettings {
                     name: input.name.clone(),
                     port: bind.port(),
-                    framing: link_framing(input.framing),
+                    framing: input.framing,
                     allow,
                 })
             })
@@ -164,17 +164,5 @@ impl Settings {
             max_order: self.reduction_order,
             gain: Gain::default(),
         }
-    }
-}
-
-/// The link layer's framing of a configured one.
-fn link_framing(framing: Framing) -> LinkFraming {
-    match framing {
-        Framing::C2p => LinkFraming::C2p,
-        Framing::Ethernet => LinkFraming::Ethernet,
-        Framing::Gn => LinkFraming::Gn,
-        Framing::Btp => LinkFraming::Btp,
-        Framing::Facilities => LinkFraming::Facilities,
-        Framing::Auto => LinkFraming::Auto,
     }
 }

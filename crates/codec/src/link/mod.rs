@@ -48,8 +48,32 @@ pub enum Framing {
 }
 
 impl Framing {
-    /// The configuration name ("c2p", "ethernet", ...).
-    pub fn name(self) -> &'static str {
+    /// Every framing.
+    pub const ALL: &'static [Framing] = &[
+        Framing::C2p,
+        Framing::Ethernet,
+        Framing::Gn,
+        Framing::Btp,
+        Framing::Facilities,
+        Framing::Auto,
+        Framing::Ieee80211,
+        Framing::Radiotap,
+    ];
+
+    /// The framings a UDP datagram from an OBU or a V2X stack comes in (`docs/obu-link.md`),
+    /// and `Auto` to detect them: what a daemon input may be configured with. Bare 802.11 and
+    /// radiotap frames come only from captures, whose link type names them.
+    pub const OVER_UDP: &'static [Framing] = &[
+        Framing::C2p,
+        Framing::Ethernet,
+        Framing::Gn,
+        Framing::Btp,
+        Framing::Facilities,
+        Framing::Auto,
+    ];
+
+    /// The configuration name ("c2p", "ethernet", ...), also its serde name.
+    pub const fn name(self) -> &'static str {
         match self {
             Framing::C2p => "c2p",
             Framing::Ethernet => "ethernet",
@@ -72,21 +96,15 @@ impl fmt::Display for Framing {
 impl FromStr for Framing {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        [
-            Framing::C2p,
-            Framing::Ethernet,
-            Framing::Gn,
-            Framing::Btp,
-            Framing::Facilities,
-            Framing::Auto,
-            Framing::Ieee80211,
-            Framing::Radiotap,
-        ]
-        .into_iter()
-        .find(|f| f.name() == s)
-        .ok_or_else(|| {
-            format!("unknown framing `{s}`; expected c2p, ethernet, gn, btp, facilities or auto")
-        })
+        Framing::ALL
+            .iter()
+            .copied()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| {
+                format!(
+                    "unknown framing `{s}`; expected c2p, ethernet, gn, btp, facilities or auto"
+                )
+            })
     }
 }
 
@@ -318,4 +336,21 @@ fn parse_btp<'a>(
     datagram.pdu = Some(&bytes[btp::HEADER_LEN..]);
     datagram.pdu_offset = Some(base + btp::HEADER_LEN);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_framing_is_listed_once_and_its_serde_name_is_its_name() {
+        for (i, framing) in Framing::ALL.iter().enumerate() {
+            assert!(!Framing::ALL[..i].contains(framing), "{framing} twice");
+            let json = serde_json::to_value(framing).unwrap();
+            assert_eq!(json, framing.name());
+            assert_eq!(serde_json::from_value::<Framing>(json).unwrap(), *framing);
+            assert_eq!(framing.name().parse::<Framing>(), Ok(*framing));
+        }
+        assert!(Framing::OVER_UDP.iter().all(|f| Framing::ALL.contains(f)));
+    }
 }
