@@ -141,7 +141,6 @@ framing = "c2p"
 [object_classes.default]
 max_acceleration_mps2 = 4.0
 max_turn_rate_radps = 1.0
-max_speed_mps = 40.0
 
 [tracking]
 timeout_s = 2.0

@@ -89,7 +89,10 @@ pub fn type_error(
     }
     if let Some(field) = backticked(message, "unknown field ") {
         let candidates = backticked_list(expected);
-        let what = with_suggestion("unknown key".to_owned(), field, &candidates);
+        let what = match spec::retired(&path) {
+            Some(retired) => format!("no longer used: {}", retired.advice),
+            None => with_suggestion("unknown key".to_owned(), field, &candidates),
+        };
         let allowed = if candidates.is_empty() {
             "no keys here".to_owned()
         } else {
@@ -163,12 +166,13 @@ fn backticked<'m>(message: &'m str, prefix: &str) -> Option<&'m str> {
         .strip_suffix('`')
 }
 
-/// The names of serde's "one of `a`, `b`" or "`a`".
+/// The names of serde's "one of `a`, `b`, `c`", "`a` or `b`" or "`a`".
 fn backticked_list(expected: &str) -> Vec<&str> {
     expected
         .strip_prefix("one of ")
         .unwrap_or(expected)
         .split(", ")
+        .flat_map(|item| item.split(" or "))
         .filter_map(|item| item.strip_prefix('`')?.strip_suffix('`'))
         .collect()
 }

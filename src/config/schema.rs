@@ -131,8 +131,8 @@ fn framing_over_udp<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Framin
 
 /// `[object_classes.<name>]`: the motion bounds of one road-user class.
 ///
-/// Kept apart from the estimator's `MotionBounds` (`max_accel`, `max_turn_rate`, no speed
-/// bound, no serde): the daemon maps the first two onto it.
+/// Kept apart from the estimator's `MotionBounds` (`max_accel`, `max_turn_rate`: no units in
+/// the names, no serde): the daemon maps these onto it.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectClass {
@@ -140,8 +140,6 @@ pub struct ObjectClass {
     pub max_acceleration_mps2: f64,
     /// Bound on |d heading / dt|, rad/s (0..=10).
     pub max_turn_rate_radps: f64,
-    /// Bound on the speed, m/s (> 0, <= 100).
-    pub max_speed_mps: f64,
 }
 
 /// `[tracking]`: track life cycle and message time limits.

@@ -450,7 +450,7 @@ pub const KEYS: &[KeySpec] = &[
     ),
     key(
         "object_classes.*",
-        Kind::Table("a table with max_acceleration_mps2, max_turn_rate_radps and max_speed_mps"),
+        Kind::Table("a table with max_acceleration_mps2 and max_turn_rate_radps"),
         "motion bounds of one road-user class",
     ),
     key(
@@ -462,11 +462,6 @@ pub const KEYS: &[KeySpec] = &[
         "object_classes.*.max_turn_rate_radps",
         number(0.0, 10.0),
         "bound on |d heading / dt|, rad/s",
-    ),
-    key(
-        "object_classes.*.max_speed_mps",
-        positive(100.0),
-        "bound on the speed, m/s",
     ),
     key(
         "tracking",
@@ -546,6 +541,28 @@ pub const KEYS: &[KeySpec] = &[
     key("log", Kind::Table("a [log] table with level"), "logging"),
     key("log.level", Kind::Choice(LOG_LEVELS), "tracing level"),
 ];
+
+/// A key that configurations written for an earlier version may still set, and that nothing
+/// reads: its unknown-key error says so and what to do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RetiredKey {
+    /// The key's path, as in [`KeySpec::pattern`].
+    pub pattern: &'static str,
+    /// What to do about it, and why.
+    pub advice: &'static str,
+}
+
+/// Every retired key.
+pub const RETIRED: &[RetiredKey] = &[RetiredKey {
+    pattern: "object_classes.*.max_speed_mps",
+    advice: "remove it from every object class: prediction bounds acceleration and turn rate, \
+             not speed",
+}];
+
+/// The retired key at `path`, if it is one.
+pub fn retired(path: &KeyPath) -> Option<&'static RetiredKey> {
+    RETIRED.iter().find(|key| matches(key.pattern, path))
+}
 
 /// The spec of the key at `path`, if it is a key of the configuration.
 pub fn lookup(path: &KeyPath) -> Option<&'static KeySpec> {

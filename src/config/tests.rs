@@ -432,19 +432,56 @@ fn syntax_errors_name_the_key_on_their_line_when_there_is_one() {
 fn a_default_object_class_must_be_the_largest_bounds_of_all() {
     let text = edit(&[(
         "[object_classes.pedestrian]",
-        "[object_classes.default]\nmax_acceleration_mps2 = 10.0\nmax_turn_rate_radps = 6.5\n\
-         max_speed_mps = 12.0\n\n[object_classes.pedestrian]",
+        "[object_classes.default]\nmax_acceleration_mps2 = 9.0\nmax_turn_rate_radps = 6.5\n\n\
+         [object_classes.pedestrian]",
     )]);
     assert_eq!(
         messages(&text),
         [format!(
-            "{}key `object_classes.default.max_speed_mps`: 12 is below \
-             object_classes.passenger_car.max_speed_mps = 50: a class not listed takes the \
-             largest bounds of all classes; allowed: a number >= 50 (the largest of every \
+            "{}key `object_classes.default.max_acceleration_mps2`: 9 is below \
+             object_classes.passenger_car.max_acceleration_mps2 = 10: a class not listed takes \
+             the largest bounds of all classes; allowed: a number >= 10 (the largest of every \
              class)",
-            at(&text, "max_speed_mps = 12.0", "12.0")
+            at(&text, "max_acceleration_mps2 = 9.0", "9.0")
         )]
     );
-    let loose = text.replace("max_speed_mps = 12.0", "max_speed_mps = 50.0");
+    let loose = text.replace(
+        "max_acceleration_mps2 = 9.0",
+        "max_acceleration_mps2 = 10.0",
+    );
     assert_eq!(messages(&loose), Vec::<String>::new());
+}
+
+#[test]
+fn an_object_class_speed_bound_is_refused_as_no_longer_used() {
+    for retired in spec::RETIRED {
+        assert!(
+            spec::KEYS.iter().all(|key| key.pattern != retired.pattern),
+            "`{}` is retired and a key",
+            retired.pattern
+        );
+    }
+    let text = edit(&[(
+        "max_turn_rate_radps = 2.5 ",
+        "max_speed_mps = 20.0\nmax_turn_rate_radps = 2.5 ",
+    )]);
+    assert_eq!(
+        messages(&text),
+        [format!(
+            "{}key `object_classes.cyclist.max_speed_mps`: no longer used: remove it from every \
+             object class: prediction bounds acceleration and turn rate, not speed; allowed: \
+             `max_acceleration_mps2` or `max_turn_rate_radps`",
+            at(&text, "max_speed_mps = 20.0", "m")
+        )]
+    );
+    // Any other unknown key of a class table is a typo, with its suggestion.
+    let typo = edit(&[("max_turn_rate_radps = 2.5 ", "max_turn_rate_radsp = 2.5 ")]);
+    assert_eq!(
+        messages(&typo),
+        [format!(
+            "{}key `object_classes.cyclist.max_turn_rate_radsp`: unknown key (did you mean \
+             `max_turn_rate_radps`?); allowed: `max_acceleration_mps2` or `max_turn_rate_radps`",
+            at(&typo, "max_turn_rate_radsp", "m")
+        )]
+    );
 }

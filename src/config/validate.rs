@@ -351,7 +351,6 @@ fn object_classes(c: &mut Checker, path: &KeyPath, classes: &BTreeMap<String, Ob
             class.max_acceleration_mps2,
         );
         c.number(path.key("max_turn_rate_radps"), class.max_turn_rate_radps);
-        c.number(path.key("max_speed_mps"), class.max_speed_mps);
     }
     // A class not listed takes the largest bounds of all, so `default` must be them; an
     // object without a class may be any road user, so `unknown` must bound every class too.
@@ -381,10 +380,9 @@ fn bounds_every_class(
     reason: fn(&str) -> String,
 ) {
     type Field = fn(&ObjectClass) -> f64;
-    let fields: [(&str, Field); 3] = [
+    let fields: [(&str, Field); 2] = [
         ("max_acceleration_mps2", |c| c.max_acceleration_mps2),
         ("max_turn_rate_radps", |c| c.max_turn_rate_radps),
-        ("max_speed_mps", |c| c.max_speed_mps),
     ];
     for (field, get) in fields {
         let loosest = classes
