@@ -1,6 +1,8 @@
 //! Tests of the configuration module: the spec covers the schema and the README, and the
 //! cross-key rules' messages.
 
+use std::collections::BTreeSet;
+
 use serde::de::value::{Error as ValueError, StrDeserializer};
 use serde::de::IntoDeserializer;
 use serde::Deserialize;
@@ -124,25 +126,57 @@ fn every_checked_key_has_a_spec() {
     let _ = validate::check(&toml::from_str(EXAMPLE).unwrap());
 }
 
-#[test]
-fn every_key_is_in_the_readme() {
-    for spec in spec::KEYS {
-        let name = spec
-            .pattern
-            .rsplit('.')
-            .next()
-            .unwrap()
-            .trim_end_matches("[]");
-        if name == "*" {
-            continue;
+/// The keys `config/README.md`'s tables document, as [`spec::KEYS`] patterns without a
+/// trailing `[]` (an array documents its elements). A heading `` `[a.b]` ``, `` `[[a]]` `` or
+/// `` `[a.<name>]` `` documents its table and the tables it is in (`a.b` and `a`; `a`; `a.*`
+/// and `a`); each table row under it, a key of that table (`a.b.key`, `a[].key`, `a.*.key`)
+/// named in its first cell.
+fn readme_keys() -> BTreeSet<String> {
+    let mut keys = BTreeSet::new();
+    let mut table: Option<String> = None;
+    for line in README.lines() {
+        if line.starts_with('#') {
+            let header = line.split('`').nth(1).filter(|h| h.starts_with('['));
+            table = header.map(|header| {
+                let array = header.starts_with("[[");
+                let pattern = header.trim_matches(['[', ']']).replace("<name>", "*");
+                let parents = pattern.match_indices('.').map(|(end, _)| &pattern[..end]);
+                keys.extend(parents.map(str::to_owned));
+                keys.insert(pattern.clone());
+                if array {
+                    format!("{pattern}[]")
+                } else {
+                    pattern
+                }
+            });
+        } else if let Some(row) = line.strip_prefix("| `") {
+            let key = row.split('`').next().unwrap_or_default();
+            let table = table
+                .as_ref()
+                .unwrap_or_else(|| panic!("config/README.md: row `{key}` under no table heading"));
+            keys.insert(format!("{table}.{key}"));
         }
-        let table = spec.pattern.trim_end_matches("[]");
-        assert!(
-            README.contains(&format!("`{name}`")) || README.contains(&format!("[{table}")),
-            "config/README.md does not document `{}`",
-            spec.pattern
-        );
     }
+    keys
+}
+
+#[test]
+fn the_readme_tables_document_exactly_the_spec_keys() {
+    let documented = readme_keys();
+    let specified: BTreeSet<String> = spec::KEYS
+        .iter()
+        .map(|spec| spec.pattern.trim_end_matches("[]").to_owned())
+        .collect();
+    let undocumented: Vec<_> = specified.difference(&documented).collect();
+    assert!(
+        undocumented.is_empty(),
+        "keys of spec::KEYS that config/README.md's tables lack: {undocumented:?}"
+    );
+    let unspecified: Vec<_> = documented.difference(&specified).collect();
+    assert!(
+        unspecified.is_empty(),
+        "keys in config/README.md's tables that spec::KEYS lacks: {unspecified:?}"
+    );
 }
 
 #[test]
