@@ -1,13 +1,16 @@
 //! Tests of the configuration module: the spec covers the schema and the README, and the
 //! cross-key rules' messages.
 
+use std::collections::BTreeSet;
+
 use serde::de::value::{Error as ValueError, StrDeserializer};
 use serde::de::IntoDeserializer;
 use serde::Deserialize;
 use toml::de::{DeTable, DeValue};
+use v2xgw_codec::link::Framing;
 
 use super::locate::KeyPath;
-use super::schema::{Framing, LogLevel, PoseSource};
+use super::schema::{LogLevel, PoseSource};
 use super::*;
 
 const EXAMPLE: &str = include_str!("../../config/v2xgw.toml");
@@ -123,25 +126,57 @@ fn every_checked_key_has_a_spec() {
     let _ = validate::check(&toml::from_str(EXAMPLE).unwrap());
 }
 
-#[test]
-fn every_key_is_in_the_readme() {
-    for spec in spec::KEYS {
-        let name = spec
-            .pattern
-            .rsplit('.')
-            .next()
-            .unwrap()
-            .trim_end_matches("[]");
-        if name == "*" {
-            continue;
+/// The keys `config/README.md`'s tables document, as [`spec::KEYS`] patterns without a
+/// trailing `[]` (an array documents its elements). A heading `` `[a.b]` ``, `` `[[a]]` `` or
+/// `` `[a.<name>]` `` documents its table and the tables it is in (`a.b` and `a`; `a`; `a.*`
+/// and `a`); each table row under it, a key of that table (`a.b.key`, `a[].key`, `a.*.key`)
+/// named in its first cell.
+fn readme_keys() -> BTreeSet<String> {
+    let mut keys = BTreeSet::new();
+    let mut table: Option<String> = None;
+    for line in README.lines() {
+        if line.starts_with('#') {
+            let header = line.split('`').nth(1).filter(|h| h.starts_with('['));
+            table = header.map(|header| {
+                let array = header.starts_with("[[");
+                let pattern = header.trim_matches(['[', ']']).replace("<name>", "*");
+                let parents = pattern.match_indices('.').map(|(end, _)| &pattern[..end]);
+                keys.extend(parents.map(str::to_owned));
+                keys.insert(pattern.clone());
+                if array {
+                    format!("{pattern}[]")
+                } else {
+                    pattern
+                }
+            });
+        } else if let Some(row) = line.strip_prefix("| `") {
+            let key = row.split('`').next().unwrap_or_default();
+            let table = table
+                .as_ref()
+                .unwrap_or_else(|| panic!("config/README.md: row `{key}` under no table heading"));
+            keys.insert(format!("{table}.{key}"));
         }
-        let table = spec.pattern.trim_end_matches("[]");
-        assert!(
-            README.contains(&format!("`{name}`")) || README.contains(&format!("[{table}")),
-            "config/README.md does not document `{}`",
-            spec.pattern
-        );
     }
+    keys
+}
+
+#[test]
+fn the_readme_tables_document_exactly_the_spec_keys() {
+    let documented = readme_keys();
+    let specified: BTreeSet<String> = spec::KEYS
+        .iter()
+        .map(|spec| spec.pattern.trim_end_matches("[]").to_owned())
+        .collect();
+    let undocumented: Vec<_> = specified.difference(&documented).collect();
+    assert!(
+        undocumented.is_empty(),
+        "keys of spec::KEYS that config/README.md's tables lack: {undocumented:?}"
+    );
+    let unspecified: Vec<_> = documented.difference(&specified).collect();
+    assert!(
+        unspecified.is_empty(),
+        "keys in config/README.md's tables that spec::KEYS lacks: {unspecified:?}"
+    );
 }
 
 #[test]
@@ -150,16 +185,39 @@ fn the_spec_choices_are_the_schema_enums() {
         let deserializer: StrDeserializer<'de, ValueError> = name.into_deserializer();
         T::deserialize(deserializer)
     }
-    for name in spec::FRAMINGS {
-        assert!(parse::<Framing>(name).is_ok(), "{name}");
-    }
     for name in spec::POSE_SOURCES {
         assert!(parse::<PoseSource>(name).is_ok(), "{name}");
     }
     for name in spec::LOG_LEVELS {
         assert!(parse::<LogLevel>(name).is_ok(), "{name}");
     }
-    assert!(parse::<Framing>("udp").is_err());
+    assert!(parse::<PoseSource>("gps").is_err());
+}
+
+#[test]
+fn an_input_takes_the_framings_over_udp_and_refuses_the_capture_only_ones() {
+    for framing in Framing::ALL {
+        let line = format!("framing = \"{framing}\"");
+        let text = edit(&[("framing = \"c2p\"", line.as_str())]);
+        let refused = format!(
+            "{}key `inputs[0].framing`: unknown value \"{framing}\"; allowed: \"c2p\", \
+             \"ethernet\", \"gn\", \"btp\", \"facilities\" or \"auto\" (what one datagram holds)",
+            at(&text, &line, "\"")
+        );
+        match load("FILE", &text) {
+            Ok(config) => {
+                assert!(Framing::OVER_UDP.contains(framing), "{framing} accepted");
+                assert_eq!(config.inputs[0].framing, *framing);
+            }
+            Err(_) => {
+                assert!(!Framing::OVER_UDP.contains(framing), "{framing} refused");
+                assert_eq!(messages(&text), [refused]);
+            }
+        }
+    }
+    // A typo is suggested only a framing that is accepted.
+    let typo = messages(&edit(&[("framing = \"c2p\"", "framing = \"ieee8021\"")]));
+    assert!(!typo[0].contains("did you mean"), "{typo:?}");
 }
 
 #[test]
@@ -408,19 +466,56 @@ fn syntax_errors_name_the_key_on_their_line_when_there_is_one() {
 fn a_default_object_class_must_be_the_largest_bounds_of_all() {
     let text = edit(&[(
         "[object_classes.pedestrian]",
-        "[object_classes.default]\nmax_acceleration_mps2 = 10.0\nmax_turn_rate_radps = 6.5\n\
-         max_speed_mps = 12.0\n\n[object_classes.pedestrian]",
+        "[object_classes.default]\nmax_acceleration_mps2 = 9.0\nmax_turn_rate_radps = 6.5\n\n\
+         [object_classes.pedestrian]",
     )]);
     assert_eq!(
         messages(&text),
         [format!(
-            "{}key `object_classes.default.max_speed_mps`: 12 is below \
-             object_classes.passenger_car.max_speed_mps = 50: a class not listed takes the \
-             largest bounds of all classes; allowed: a number >= 50 (the largest of every \
+            "{}key `object_classes.default.max_acceleration_mps2`: 9 is below \
+             object_classes.passenger_car.max_acceleration_mps2 = 10: a class not listed takes \
+             the largest bounds of all classes; allowed: a number >= 10 (the largest of every \
              class)",
-            at(&text, "max_speed_mps = 12.0", "12.0")
+            at(&text, "max_acceleration_mps2 = 9.0", "9.0")
         )]
     );
-    let loose = text.replace("max_speed_mps = 12.0", "max_speed_mps = 50.0");
+    let loose = text.replace(
+        "max_acceleration_mps2 = 9.0",
+        "max_acceleration_mps2 = 10.0",
+    );
     assert_eq!(messages(&loose), Vec::<String>::new());
+}
+
+#[test]
+fn an_object_class_speed_bound_is_refused_as_no_longer_used() {
+    for retired in spec::RETIRED {
+        assert!(
+            spec::KEYS.iter().all(|key| key.pattern != retired.pattern),
+            "`{}` is retired and a key",
+            retired.pattern
+        );
+    }
+    let text = edit(&[(
+        "max_turn_rate_radps = 2.5 ",
+        "max_speed_mps = 20.0\nmax_turn_rate_radps = 2.5 ",
+    )]);
+    assert_eq!(
+        messages(&text),
+        [format!(
+            "{}key `object_classes.cyclist.max_speed_mps`: no longer used: remove it from every \
+             object class: prediction bounds acceleration and turn rate, not speed; allowed: \
+             `max_acceleration_mps2` or `max_turn_rate_radps`",
+            at(&text, "max_speed_mps = 20.0", "m")
+        )]
+    );
+    // Any other unknown key of a class table is a typo, with its suggestion.
+    let typo = edit(&[("max_turn_rate_radps = 2.5 ", "max_turn_rate_radsp = 2.5 ")]);
+    assert_eq!(
+        messages(&typo),
+        [format!(
+            "{}key `object_classes.cyclist.max_turn_rate_radsp`: unknown key (did you mean \
+             `max_turn_rate_radps`?); allowed: `max_acceleration_mps2` or `max_turn_rate_radps`",
+            at(&typo, "max_turn_rate_radsp", "m")
+        )]
+    );
 }
