@@ -497,7 +497,7 @@ fn an_object_class_speed_bound_is_refused_as_no_longer_used() {
     }
     let text = edit(&[(
         "max_turn_rate_radps = 2.5 ",
-        "max_speed_mps = 20.0\nmax_turn_rate_radps = 2.5 ",
+        "max_speed_mps = 21.5\nmax_turn_rate_radps = 2.5 ",
     )]);
     assert_eq!(
         messages(&text),
@@ -505,7 +505,7 @@ fn an_object_class_speed_bound_is_refused_as_no_longer_used() {
             "{}key `object_classes.cyclist.max_speed_mps`: no longer used: remove it from every \
              object class: prediction bounds acceleration and turn rate, not speed; allowed: \
              `max_acceleration_mps2` or `max_turn_rate_radps`",
-            at(&text, "max_speed_mps = 20.0", "m")
+            at(&text, "max_speed_mps = 21.5", "m")
         )]
     );
     // Any other unknown key of a class table is a typo, with its suggestion.
