@@ -5,6 +5,7 @@ mod decode;
 mod encode;
 mod replay;
 mod run;
+mod simulate;
 mod status;
 
 use std::process::ExitCode;
@@ -35,7 +36,7 @@ enum Command {
     /// Validate a configuration file: prints "FILE: ok", or each error with its key and line.
     CheckConfig(check_config::Args),
     /// Run a scenario file: write the C2P capture of its CAMs and CPMs and its ground truth.
-    Simulate(v2xgw::simulate::Args),
+    Simulate(simulate::Args),
 }
 
 impl Cli {
@@ -48,7 +49,7 @@ impl Cli {
             Command::Replay(args) => replay::run(&args),
             Command::Run(args) => run::run(&args),
             Command::Status(args) => status::run(&args),
-            Command::Simulate(args) => v2xgw::simulate::run(&args),
+            Command::Simulate(args) => simulate::run(&args),
         };
         match result {
             Ok(true) => ExitCode::SUCCESS,

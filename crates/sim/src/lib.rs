@@ -1,22 +1,56 @@
-//! `v2xgw simulate`: a deterministic scenario simulator. It moves the scenario's road users,
+//! A deterministic scenario simulator for the v2xgw gateway: it moves a scenario's road users,
 //! lets every station report itself (CAM) and what it perceives (CPM v1 or v2) with noise
-//! inside the hard bounds the daemon derives, and writes the C2P capture the OBU would stream
-//! plus the ground truth (see `config/scenarios/README.md`).
+//! inside the hard bounds the daemon derives, and writes the C2P capture an OBU would stream
+//! (pcap) plus the ground truth (NDJSON, see [`truth`] and `docs/truth-format.md`). The same
+//! scenario and seed give byte-identical outputs.
 //!
-//! - [`scenario`]: the TOML file; [`motion`]: road-user kinematics; [`geometry`]: exact
-//!   measurements (the inverse of `v2xgw-frames`' conventions); [`noise`] and [`report`]:
-//!   bounded noise in raw ETSI units; [`messages`]: CAM and CPM PDUs; [`writer`]: C2P records,
-//!   pcap and truth NDJSON.
+//! From the command line (the `v2xgw` binary wraps [`run`]):
+//!
+//! ```sh
+//! v2xgw simulate config/scenarios/occluded_crossing.toml \
+//!     --pcap OUT.pcap --truth OUT.truth.ndjson [--seed N] [--config config/v2xgw.toml]
+//! ```
+//!
+//! From Rust:
+//!
+//! ```no_run
+//! let scenario = v2xgw_sim::Scenario::read("config/scenarios/occluded_crossing.toml".as_ref())?;
+//! let summary = v2xgw_sim::run(
+//!     &scenario,
+//!     &v2xgw_sim::Options {
+//!         pcap: "out.pcap".into(),
+//!         truth: "out.truth.ndjson".into(),
+//!         seed: None,
+//!     },
+//! )?;
+//! println!("{} steps, {} frames", summary.steps, summary.frames);
+//! # Ok::<(), anyhow::Error>(())
+//! ```
+//!
+//! The scenario file is described in `config/scenarios/README.md`. Its `[station_types]` must be
+//! the bounds the daemon replays the capture with; [`Scenario::set_station_types`] takes them
+//! from elsewhere (the binary's `--config` reads them from a daemon configuration).
+//!
+//! Modules: [`scenario`]: the TOML file; `motion`: road-user kinematics; `geometry`: exact
+//! measurements (the inverse of `v2xgw-frames`' conventions); `noise` and `report`: bounded
+//! noise in raw ETSI units; `messages`: CAM and CPM PDUs; `capture`: C2P records and the pcap;
+//! [`truth`]: the ground truth and its NDJSON form.
+//!
+//! Errors are `anyhow` chains naming the step, station, object or scenario key at fault: they
+//! are for a person to read. The truth reader, which other tools use, has a typed error.
+#![warn(missing_docs)]
 
+mod capture;
 mod geometry;
 mod messages;
 mod motion;
 mod noise;
 mod report;
-mod scenario;
-mod writer;
+pub mod scenario;
+pub mod truth;
 
 use std::collections::BTreeMap;
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
@@ -25,70 +59,61 @@ use v2xgw_codec::header::port;
 use v2xgw_codec::{encode, ItsMessage};
 use v2xgw_frames::{Geodetic, LocalTangentFrame, StationBounds, StationType};
 
+use capture::Envelope;
 use geometry::{observe, ReportFrame, StationGeometry};
 use motion::{state_at, MotionState};
 use noise::Noise;
 use report::{object_report, self_report, ObjectReport, ObjectSize, ObjectTruth, OwnSize};
-use scenario::{CpmVersion, Scenario, Station};
-use writer::{micro, Framing, Record, TruthMessage, TruthObject, TruthRoadUser, TruthStep};
+use scenario::{CpmVersion, Station};
+use truth::{micro, Record, TruthMessage, TruthObject, TruthRoadUser, TruthStep};
 
-/// Arguments of `v2xgw simulate`.
-#[derive(Debug, clap::Args)]
-pub struct Args {
-    /// The scenario file (TOML, see config/scenarios/README.md).
-    scenario: PathBuf,
-    /// Where to write the capture (pcap, Ethernet/IPv4/UDP to port 7943, C2P records).
-    #[arg(long)]
-    pcap: PathBuf,
-    /// Where to write the ground truth (NDJSON, one line per step).
-    #[arg(long)]
-    truth: PathBuf,
-    /// Seed of the noise (default: the scenario's `seed`).
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Take `[station_types]` from this daemon configuration instead of the scenario's.
-    #[arg(long)]
-    config: Option<PathBuf>,
+pub use scenario::Scenario;
+
+/// Where [`run`] writes and with which seed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Options {
+    /// The capture (pcap, Ethernet/IPv4/UDP to port 7943, C2P records).
+    pub pcap: PathBuf,
+    /// The ground truth (NDJSON, one line per step).
+    pub truth: PathBuf,
+    /// Seed of the noise; `None`: the scenario's `seed`.
+    pub seed: Option<u64>,
 }
 
-/// Runs the scenario and writes both outputs; prints a one-line JSON summary.
-pub fn run(args: &Args) -> anyhow::Result<bool> {
-    let name = args.scenario.display().to_string();
-    let text =
-        std::fs::read_to_string(&args.scenario).with_context(|| format!("reading {name}"))?;
-    let mut scenario = Scenario::parse(&name, &text)?;
-    if let Some(path) = &args.config {
-        let config_name = path.display().to_string();
-        let config_text =
-            std::fs::read_to_string(path).with_context(|| format!("reading {config_name}"))?;
-        let config = crate::config::load(&config_name, &config_text).map_err(|errors| {
-            let lines: Vec<String> = errors.iter().map(ToString::to_string).collect();
-            anyhow::anyhow!("{}", lines.join("\n"))
-        })?;
-        scenario.station_types = config.station_types;
-        scenario
-            .check()
-            .with_context(|| format!("the station types of {config_name}"))?;
-    }
-    let seed = args.seed.unwrap_or(scenario.scenario.seed);
-    let output = simulate(&scenario, seed)?;
-    let pcap = std::fs::File::create(&args.pcap)
-        .with_context(|| format!("creating {}", args.pcap.display()))?;
-    writer::write_capture(std::io::BufWriter::new(pcap), &output.frames)?;
-    let truth = std::fs::File::create(&args.truth)
-        .with_context(|| format!("creating {}", args.truth.display()))?;
-    let mut truth = writer::write_truth(std::io::BufWriter::new(truth), &output.steps)?;
-    std::io::Write::flush(&mut truth)?;
-    println!(
-        "{}",
-        serde_json::json!({
-            "scenario": scenario.scenario.name,
-            "seed": seed,
-            "steps": output.steps.len(),
-            "frames": output.frames.len(),
-        })
-    );
-    Ok(true)
+/// What [`run`] did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Summary {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The noise seed used.
+    pub seed: u64,
+    /// Steps simulated (truth lines written).
+    pub steps: usize,
+    /// Frames written to the capture.
+    pub frames: usize,
+}
+
+/// Runs `scenario`, then writes its capture and its truth (neither file is created when the
+/// simulation fails).
+pub fn run(scenario: &Scenario, options: &Options) -> anyhow::Result<Summary> {
+    let seed = options.seed.unwrap_or(scenario.scenario.seed);
+    let output = simulate(scenario, seed)?;
+    let pcap = std::fs::File::create(&options.pcap)
+        .with_context(|| format!("creating {}", options.pcap.display()))?;
+    let mut pcap = capture::write_capture(std::io::BufWriter::new(pcap), &output.frames)?;
+    pcap.flush()
+        .with_context(|| format!("writing {}", options.pcap.display()))?;
+    let truth = std::fs::File::create(&options.truth)
+        .with_context(|| format!("creating {}", options.truth.display()))?;
+    truth::write_ndjson(std::io::BufWriter::new(truth), &output.steps)
+        .and_then(|mut truth| truth.flush())
+        .with_context(|| format!("writing {}", options.truth.display()))?;
+    Ok(Summary {
+        scenario: scenario.scenario.name.clone(),
+        seed,
+        steps: output.steps.len(),
+        frames: output.frames.len(),
+    })
 }
 
 /// What a run produces.
@@ -242,7 +267,7 @@ pub fn simulate(scenario: &Scenario, seed: u64) -> anyhow::Result<Simulation> {
         if let Some(i) = ego_index.filter(|&i| scenario.stations[i].nav) {
             frames.push((
                 u128::from(unix_ms) * 1_000_000,
-                writer::nav_frame(unix_ms, &reports[i])?,
+                capture::nav_frame(unix_ms, &reports[i])?,
             ));
             nav_capture_unix_ns = Some(unix_ms * 1_000_000);
         }
@@ -336,7 +361,7 @@ pub fn simulate(scenario: &Scenario, seed: u64) -> anyhow::Result<Simulation> {
                 let capture_unix_ms = unix_ms + station.latency_ms + offset_ms;
                 let pdu = encode(&message)
                     .with_context(|| format!("step {step}: encoding {}'s message", station.name))?;
-                let framing = Framing {
+                let envelope = Envelope {
                     record,
                     capture_unix_ms,
                     station_id: station.station_id,
@@ -351,16 +376,11 @@ pub fn simulate(scenario: &Scenario, seed: u64) -> anyhow::Result<Simulation> {
                 sequence[index] = (sequence[index] + 1) % 4096;
                 frames.push((
                     u128::from(capture_unix_ms) * 1_000_000,
-                    writer::message_frame(&framing, &pdu)?,
+                    capture::message_frame(&envelope, &pdu)?,
                 ));
                 truth_messages.push(TruthMessage {
                     station_id: station.station_id,
-                    message: match message {
-                        ItsMessage::Cam(_) => "cam",
-                        ItsMessage::CpmV1(_) => "cpm_v1",
-                        ItsMessage::CpmV2(_) => "cpm_v2",
-                        ItsMessage::Denm(_) => "denm",
-                    },
+                    message: message.message_type(),
                     record,
                     capture_unix_ns: capture_unix_ms * 1_000_000,
                     objects,

@@ -4,6 +4,7 @@
 //! the rules serde cannot express.
 
 use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
 
 use anyhow::{bail, ensure, Context};
 use serde::Deserialize;
@@ -195,6 +196,13 @@ impl Station {
 }
 
 impl Scenario {
+    /// Reads, parses and checks the scenario file at `path`.
+    pub fn read(path: &Path) -> anyhow::Result<Self> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {name}"))?;
+        Self::parse(&name, &text)
+    }
+
     /// Parses a scenario file's text and checks it; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> anyhow::Result<Self> {
         let scenario: Scenario = toml::from_str(text).with_context(|| format!("parsing {file}"))?;
@@ -230,6 +238,15 @@ impl Scenario {
             .get(station_type.name())
             .or_else(|| self.station_types.get("default"))
             .expect("check() requires [station_types.default]")
+    }
+
+    /// Replaces `[station_types]` (e.g. with a daemon configuration's) and checks the result.
+    pub fn set_station_types(
+        &mut self,
+        station_types: BTreeMap<String, StationBounds>,
+    ) -> anyhow::Result<()> {
+        self.station_types = station_types;
+        self.check()
     }
 
     /// Checks what serde cannot: ranges, names and references, one ego, periods.

@@ -1,10 +1,9 @@
-//! The outputs: C2P records (DSRC RX/TX around 802.11 + LLC/SNAP + GN SHB + BTP-B + PDU, and
-//! NAV) carried in Ethernet/IPv4/UDP to port 7943 in a pcap, and the truth as NDJSON.
+//! The capture: C2P records (DSRC RX/TX around 802.11 + LLC/SNAP + GN SHB + BTP-B + PDU, and
+//! NAV) carried in Ethernet/IPv4/UDP to port 7943 in a pcap.
 
 use std::io::Write;
 
 use anyhow::Context;
-use serde::Serialize;
 use v2xgw_codec::link::build::{btp_b, build, qos_broadcast, shb};
 use v2xgw_codec::link::c2p::{self, Fix, NavFix, Radio, Time, EPOCH_2004_UNIX_S};
 use v2xgw_codec::link::capture::{udp_frame, write_pcap, C2P_UDP_PORT, LINKTYPE_ETHERNET};
@@ -14,6 +13,7 @@ use v2xgw_codec::link::Layers;
 use v2xgw_frames::StationType;
 
 use super::report::{SelfReport, ALTITUDE, ANGLE_CONFIDENCE, SEMI_AXIS, SPEED_CONFIDENCE};
+use super::truth::Record;
 
 /// The link-layer address of a station: `02:00` then its StationID (locally administered).
 pub fn mac_address(station_id: u32) -> MacAddress {
@@ -52,24 +52,14 @@ const RADIO: Radio = Radio {
     antenna: 1,
 };
 
-/// How a message reached the capture.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Record {
-    /// Received over the air (C2P DSRC RX).
-    DsrcRx,
-    /// Sent by the ego's own OBU (C2P DSRC TX).
-    DsrcTx,
-}
-
-/// Everything about one message's framing.
+/// What the C2P record and the link-layer headers around one message's PDU carry.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Framing<'a> {
+pub struct Envelope<'a> {
     /// DSRC RX or TX.
     pub record: Record,
     /// Capture time, Unix ms.
     pub capture_unix_ms: u64,
-    /// Sender's StationID and type.
+    /// Sender's StationID (its 802.11 address carries it too).
     pub station_id: u32,
     /// Sender's station type (GN address).
     pub station_type: StationType,
@@ -88,35 +78,35 @@ pub struct Framing<'a> {
 }
 
 /// One Ethernet frame of the capture carrying a message's C2P record.
-pub fn message_frame(framing: &Framing<'_>, pdu: &[u8]) -> anyhow::Result<Vec<u8>> {
-    let time = c2p_time(framing.capture_unix_ms)?;
-    let c2p_record = match framing.record {
+pub fn message_frame(envelope: &Envelope<'_>, pdu: &[u8]) -> anyhow::Result<Vec<u8>> {
+    let time = c2p_time(envelope.capture_unix_ms)?;
+    let c2p_record = match envelope.record {
         Record::DsrcRx => c2p::Repr::DsrcRx {
             time,
             radio: RADIO,
-            fix: fix(framing.ego),
-            rssi_dbm: [Some(framing.rssi_dbm), None],
+            fix: fix(envelope.ego),
+            rssi_dbm: [Some(envelope.rssi_dbm), None],
             noise_dbm: [Some(-95), None],
             cbr_percent: [Some(15.0), None],
         },
         Record::DsrcTx => c2p::Repr::DsrcTx {
             time,
             radio: RADIO,
-            fix: fix(framing.ego),
+            fix: fix(envelope.ego),
             tx_power_raw: 20,
             tssi_raw: [0, 0],
         },
     };
-    let mac = mac_address(framing.station_id);
-    let sender = framing.sender;
+    let mac = mac_address(envelope.station_id);
+    let sender = envelope.sender;
     let source = LongPositionVector {
         address: GnAddress {
             manual: false,
-            station_type: framing.station_type.code(),
+            station_type: envelope.station_type.code(),
             reserved: 0,
             mid: mac,
         },
-        timestamp_ms: (framing.timestamp_its_ms % (1u64 << 32)) as u32,
+        timestamp_ms: (envelope.timestamp_its_ms % (1u64 << 32)) as u32,
         latitude_deg: sender.latitude_deg(),
         longitude_deg: sender.longitude_deg(),
         position_accurate: true,
@@ -125,9 +115,9 @@ pub fn message_frame(framing: &Framing<'_>, pdu: &[u8]) -> anyhow::Result<Vec<u8
     };
     let layers = Layers {
         c2p: Some(c2p_record),
-        ieee80211: Some(qos_broadcast(mac, framing.sequence_number, false)),
+        ieee80211: Some(qos_broadcast(mac, envelope.sequence_number, false)),
         geonet: Some(shb(source)),
-        btp: Some(btp_b(framing.btp_port)),
+        btp: Some(btp_b(envelope.btp_port)),
         ..Layers::default()
     };
     let datagram = build(&layers, pdu)?;
@@ -163,86 +153,6 @@ pub fn nav_frame(unix_ms: u64, ego: &SelfReport) -> anyhow::Result<Vec<u8>> {
 /// Writes `frames` (capture time in Unix ns, Ethernet frame) as a pcap.
 pub fn write_capture<W: Write>(writer: W, frames: &[(u128, Vec<u8>)]) -> anyhow::Result<W> {
     write_pcap(writer, LINKTYPE_ETHERNET, frames).context("writing the pcap")
-}
-
-/// One road user's true state in a truth line.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TruthRoadUser {
-    /// Its name in the scenario.
-    pub name: String,
-    /// StationID of the station it carries, if any.
-    pub station_id: Option<u32>,
-    /// Its class (frames station type name).
-    pub class: StationType,
-    /// Box centre, m east of the origin.
-    pub east_m: f64,
-    /// Box centre, m north of the origin.
-    pub north_m: f64,
-    /// Speed, m/s.
-    pub speed_mps: f64,
-    /// Heading, deg clockwise from north (origin's frame).
-    pub heading_deg: f64,
-    /// Box length, m.
-    pub length_m: f64,
-    /// Box width, m.
-    pub width_m: f64,
-}
-
-/// Which road user a CPM's object id refers to.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct TruthObject {
-    /// The sender's object id.
-    pub object_id: u16,
-    /// The road user's name.
-    pub road_user: String,
-}
-
-/// One message sent in a step.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct TruthMessage {
-    /// Sender's StationID.
-    pub station_id: u32,
-    /// `cam`, `cpm_v1` or `cpm_v2`.
-    pub message: &'static str,
-    /// C2P record type.
-    pub record: Record,
-    /// Capture time of its frame, Unix ns.
-    pub capture_unix_ns: u64,
-    /// CPMs: the object ids and the road users they are.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub objects: Vec<TruthObject>,
-}
-
-/// One truth line: the state of every road user at a step, and what was sent.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TruthStep {
-    /// Step number from 0.
-    pub step: u64,
-    /// The instant, Unix ns: every state and every message's generation time of the step.
-    pub time_unix_ns: u64,
-    /// The same instant as TimestampIts, ms.
-    pub timestamp_its_ms: u64,
-    /// Capture time of the ego's NAV record of the step, Unix ns, if one was written.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub nav_capture_unix_ns: Option<u64>,
-    /// The road users.
-    pub road_users: Vec<TruthRoadUser>,
-    /// The messages generated at this step, in capture order.
-    pub messages: Vec<TruthMessage>,
-}
-
-/// Rounds metres (or m/s, deg) to micrometres for the truth file.
-pub fn micro(value: f64) -> f64 {
-    (value * 1e6).round() / 1e6
-}
-
-/// Writes the truth lines as NDJSON.
-pub fn write_truth<W: Write>(mut writer: W, steps: &[TruthStep]) -> anyhow::Result<W> {
-    for step in steps {
-        serde_json::to_writer(&mut writer, step)?;
-        writer.write_all(b"\n")?;
-    }
-    Ok(writer)
 }
 
 #[cfg(test)]
