@@ -8,7 +8,8 @@ mod common;
 
 use std::collections::BTreeMap;
 
-use common::{fused_objects, replay, truth_steps, zonotope, RoadUser};
+use common::{fused_objects, replay, source_road_user, truth_steps, zonotope, TruthGeometry};
+use v2xgw_sim::truth::TruthRoadUser;
 
 #[test]
 fn replay_of_the_scenario_contains_the_truth_and_groups_each_road_user() {
@@ -147,17 +148,14 @@ fn check_scenario_with(capture: &str, truth: &str, config: &str) -> Vec<serde_js
     let mut ids: BTreeMap<String, Vec<u64>> = BTreeMap::new();
     for object in &objects {
         let time = object["time_its_ms"].as_f64().expect("time");
-        let Some(step) = truth.iter().find(|s| s.timestamp_its_ms == time) else {
+        let Some(step) = truth.iter().find(|s| s.timestamp_its_ms as f64 == time) else {
             continue; // the final flush, between truth steps
         };
-        let users: Vec<&RoadUser> = object["sources"]
+        let users: Vec<&TruthRoadUser> = object["sources"]
             .as_array()
             .expect("sources")
             .iter()
-            .map(|s| {
-                step.road_user_of(s)
-                    .expect("every source names a road user")
-            })
+            .map(|s| source_road_user(step, s).expect("every source names a road user"))
             .collect();
         let user = users[0];
         assert!(
@@ -188,7 +186,7 @@ fn check_scenario_with(capture: &str, truth: &str, config: &str) -> Vec<serde_js
                 user.name
             );
         }
-        let ego = step.road_user("ev");
+        let ego = step.road_user("ev").expect("the truth has the ev");
         let state_ego = zonotope(&object["state_ego"]);
         assert!(
             state_ego.contains(&ego.to_ego(&user.state())).expect("3-D"),

@@ -9,6 +9,7 @@ use serde_json::Value;
 use v2xgw_codec::link::capture::{frame_payload, read_capture, C2P_UDP_PORT};
 use v2xgw_codec::link::{c2p, parse_datagram, Framing};
 use v2xgw_estimator::Zonotope;
+use v2xgw_sim::truth::{read_ndjson, TruthRoadUser, TruthStep};
 
 /// What a run of the binary printed.
 pub struct Output {
@@ -101,40 +102,29 @@ pub fn zonotope(set: &Value) -> Zonotope {
     Zonotope::new(DVector::from_vec(centre), g).expect("zonotope")
 }
 
-/// One road user at one truth step.
-#[derive(Debug, Clone)]
-pub struct RoadUser {
-    /// Scenario name (`ev`, `pv`, `pedestrian`, `sv`).
-    pub name: String,
-    /// Its station id, if it is a station.
-    pub station_id: Option<u64>,
-    /// Box centre, m east of the origin.
-    pub east_m: f64,
-    /// Box centre, m north of the origin.
-    pub north_m: f64,
-    /// Speed, m/s.
-    pub speed_mps: f64,
-    /// ETSI heading, degrees clockwise from north.
-    pub heading_deg: f64,
-    /// Box length, m.
-    pub length_m: f64,
-    /// Box width, m.
-    pub width_m: f64,
+/// The geometry of a true road user in the forms the published sets are checked against.
+pub trait TruthGeometry {
+    /// The true state [east_m, north_m, speed_mps].
+    fn state(&self) -> DVector<f64>;
+    /// The four corners of the true footprint, [east_m, north_m].
+    fn corners(&self) -> Vec<DVector<f64>>;
+    /// `p` ([east_m, north_m, ...]) in this road user's frame: x forward, y left, origin at its
+    /// box centre; further coordinates unchanged.
+    fn to_ego(&self, p: &DVector<f64>) -> DVector<f64>;
 }
 
-impl RoadUser {
-    /// The true state [east_m, north_m, speed_mps].
-    pub fn state(&self) -> DVector<f64> {
+/// Yaw of a true road user's heading, rad counter-clockwise from east.
+fn yaw_rad(user: &TruthRoadUser) -> f64 {
+    (90.0 - user.heading_deg).to_radians()
+}
+
+impl TruthGeometry for TruthRoadUser {
+    fn state(&self) -> DVector<f64> {
         DVector::from_vec(vec![self.east_m, self.north_m, self.speed_mps])
     }
 
-    fn yaw_rad(&self) -> f64 {
-        (90.0 - self.heading_deg).to_radians()
-    }
-
-    /// The four corners of the true footprint, [east_m, north_m].
-    pub fn corners(&self) -> Vec<DVector<f64>> {
-        let (s, c) = self.yaw_rad().sin_cos();
+    fn corners(&self) -> Vec<DVector<f64>> {
+        let (s, c) = yaw_rad(self).sin_cos();
         let (l, w) = (self.length_m / 2.0, self.width_m / 2.0);
         [(1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0)]
             .iter()
@@ -147,10 +137,8 @@ impl RoadUser {
             .collect()
     }
 
-    /// `p` ([east_m, north_m, ...]) in this road user's frame: x forward, y left, origin at its
-    /// box centre; further coordinates unchanged.
-    pub fn to_ego(&self, p: &DVector<f64>) -> DVector<f64> {
-        let (s, c) = self.yaw_rad().sin_cos();
+    fn to_ego(&self, p: &DVector<f64>) -> DVector<f64> {
+        let (s, c) = yaw_rad(self).sin_cos();
         let (de, dn) = (p[0] - self.east_m, p[1] - self.north_m);
         let mut out = p.clone();
         out[0] = c * de + s * dn;
@@ -159,78 +147,22 @@ impl RoadUser {
     }
 }
 
-/// One step of the truth file.
-pub struct TruthStep {
-    /// TimestampIts of the step, ms.
-    pub timestamp_its_ms: f64,
-    /// The road users.
-    pub road_users: Vec<RoadUser>,
-    /// The step's messages (station, message, objects).
-    pub messages: Vec<Value>,
+/// The road user a published source (`{"station_id": ..., "object_id": ...}`) refers to at
+/// `step`: the station itself (no object id) or the sender's object of that id.
+pub fn source_road_user<'a>(step: &'a TruthStep, source: &Value) -> Option<&'a TruthRoadUser> {
+    let station_id = u32::try_from(source["station_id"].as_u64()?).ok()?;
+    let object_id = source["object_id"]
+        .as_u64()
+        .map(u16::try_from)
+        .transpose()
+        .ok()?;
+    step.reported_road_user(station_id, object_id)
 }
 
-impl TruthStep {
-    /// The road user called `name`.
-    pub fn road_user(&self, name: &str) -> &RoadUser {
-        self.road_users
-            .iter()
-            .find(|u| u.name == name)
-            .unwrap_or_else(|| panic!("no road user {name}"))
-    }
-
-    /// The road user a published source refers to: the station itself (no object id) or the
-    /// sender's object of that id.
-    pub fn road_user_of(&self, source: &Value) -> Option<&RoadUser> {
-        let station = source["station_id"].as_u64()?;
-        let name = match source["object_id"].as_u64() {
-            None => self
-                .road_users
-                .iter()
-                .find(|u| u.station_id == Some(station))?
-                .name
-                .clone(),
-            Some(object) => self
-                .messages
-                .iter()
-                .filter(|m| m["station_id"].as_u64() == Some(station))
-                .filter_map(|m| m["objects"].as_array())
-                .flatten()
-                .find(|o| o["object_id"].as_u64() == Some(object))?["road_user"]
-                .as_str()?
-                .to_owned(),
-        };
-        self.road_users.iter().find(|u| u.name == name)
-    }
-}
-
-/// Reads the scenario's truth NDJSON.
+/// Reads a truth NDJSON file below the repository root.
 pub fn truth_steps(path: &str) -> Vec<TruthStep> {
-    let text = std::fs::read_to_string(repo(path)).expect("truth file");
-    text.lines()
-        .map(|line| {
-            let v: Value = serde_json::from_str(line).expect("truth line");
-            let road_users = v["road_users"]
-                .as_array()
-                .expect("road_users")
-                .iter()
-                .map(|u| RoadUser {
-                    name: u["name"].as_str().expect("name").to_owned(),
-                    station_id: u["station_id"].as_u64(),
-                    east_m: u["east_m"].as_f64().expect("east"),
-                    north_m: u["north_m"].as_f64().expect("north"),
-                    speed_mps: u["speed_mps"].as_f64().expect("speed"),
-                    heading_deg: u["heading_deg"].as_f64().expect("heading"),
-                    length_m: u["length_m"].as_f64().expect("length"),
-                    width_m: u["width_m"].as_f64().expect("width"),
-                })
-                .collect();
-            TruthStep {
-                timestamp_its_ms: v["timestamp_its_ms"].as_f64().expect("time"),
-                road_users,
-                messages: v["messages"].as_array().cloned().unwrap_or_default(),
-            }
-        })
-        .collect()
+    let file = std::fs::File::open(repo(path)).expect("truth file");
+    read_ndjson(std::io::BufReader::new(file)).expect("truth lines")
 }
 
 /// Malformed versions of a C2P `datagram`: every truncation, and one wrong byte in each
