@@ -3,7 +3,7 @@
 //! <c_a, G_a> and <c_b, G_b> meet iff c_b - c_a = G_a b_a - G_b b_b for some |b| <= 1, i.e.
 //! iff t* = min { t : G_a b_a - G_b b_b = c_b - c_a, ||(b_a, b_b)||_inf <= t } <= 1
 //! (an LP: facet enumeration for few generators in 2-D and 3-D, otherwise the dual simplex of
-//! [`crate::simplex`], clarabel as its fallback). Cheap pre-checks answer the clear cases.
+//! the private `simplex` module, clarabel as its fallback). Cheap pre-checks answer the clear cases.
 
 use nalgebra::{DMatrix, SMatrix, SVector};
 
