@@ -2,19 +2,11 @@
 //! predict + correct with 3 strips, fusion of 3 estimates, intersection (pre-checks and the
 //! exact test in 3-D, 4-D and 6-D).
 //!
-//! Speed-ups are reported as ratios against baselines measured in the same run, copied into
-//! `benches/baseline/`: last session's fusion, and the intersection test as it was before
-//! the bounded-variable simplex (pre-checks, 2-D/3-D facet enumeration, certified clarabel
-//! LP).
+//! Only the current code is benched: a speed-up is measured against an older commit with
+//! criterion's saved baselines, `bench/compare-baseline.sh REF -p v2xgw-estimator --bench
+//! estimator` (the benchmark names are what it matches across the two trees).
 //!
 //! Run: `cargo bench -p v2xgw-estimator --bench estimator -- --warm-up-time 1 --measurement-time 3`
-
-mod baseline {
-    pub mod facets;
-    pub mod fusion;
-    pub mod intersect;
-    pub mod lp;
-}
 
 use std::hint::black_box;
 
@@ -74,18 +66,6 @@ fn fusion(c: &mut Criterion) {
         let sets: Vec<Zonotope> = (0..3)
             .map(|i| zonotope(&[0.1 * i as f64, 0.0, 10.0], e, 10 + i, 0.3))
             .collect();
-        // The baseline computes the same set (same weights, same arithmetic order per entry).
-        let now = fuse(&sets, &options).unwrap().set;
-        let before = baseline::fusion::fuse(&sets, 1e-6, None);
-        assert!((now.generators() - before.generators()).amax() < 1e-12);
-        c.bench_function(
-            &format!("fuse 3 estimates ({e} generators each), baseline"),
-            |b| b.iter(|| baseline::fusion::fuse(black_box(&sets), 1e-6, None)),
-        );
-        c.bench_function(
-            &format!("fuse 3 estimates ({e} generators each) + reduce to order 5, baseline"),
-            |b| b.iter(|| baseline::fusion::fuse(black_box(&sets), 1e-6, Some(5))),
-        );
         c.bench_function(
             &format!("fuse 3 estimates ({e} generators each), matrix weights"),
             |b| b.iter(|| fuse(black_box(&sets), &options).unwrap()),
@@ -121,10 +101,6 @@ fn intersection(c: &mut Criterion) {
     ] {
         assert_eq!(intersects(&a, b).unwrap().decided_by, decision);
         c.bench_function(
-            &format!("intersects, 3-D 20 + 20, {what} pre-check, baseline"),
-            |bench| bench.iter(|| baseline::intersect::intersects(black_box(&a), black_box(b))),
-        );
-        c.bench_function(
             &format!("intersects, 3-D 20 + 20, {what} pre-check, now"),
             |bench| bench.iter(|| intersects(black_box(&a), black_box(b)).unwrap()),
         );
@@ -143,42 +119,33 @@ fn intersection(c: &mut Criterion) {
         },
     );
     // Pairs the pre-checks cannot decide, near the boundary t* ~ 1: the whole test and the
-    // margin to convergence, each as before the simplex (baseline) and now.
+    // margin to convergence.
     for (dim, e) in [(3usize, 20usize), (3, 40), (3, 60), (4, 20), (6, 30)] {
         let mut centre = vec![0.0; dim];
         centre[dim - 1] = 10.0;
         let a = zonotope(&centre, e, 20, 0.3);
-        // Of the pairs along a diagonal that the baseline's pre-checks cannot decide, the one
-        // with t* closest to 1.
-        let hard = (1..400)
+        // Of the pairs along a diagonal that the pre-checks cannot decide, the one with t*
+        // closest to 1.
+        let (hard, margin) = (1..400)
             .map(|k| {
                 let mut cb = centre.clone();
                 cb[0] += 0.02 * k as f64;
                 cb[1] += 0.012 * k as f64;
                 zonotope(&cb, e, 30 + k, 0.3)
             })
-            .filter_map(|b| {
-                let r = baseline::intersect::intersects(&a, &b).unwrap();
-                (!r.decided_by.is_precheck()).then_some((b, (r.margin - 1.0).abs()))
+            .filter(|b| !intersects(&a, b).unwrap().decided_by.is_precheck())
+            .map(|b| {
+                let margin = intersection_margin(&a, &b).unwrap();
+                (b, margin)
             })
-            .min_by(|x, y| x.1.total_cmp(&y.1))
-            .expect("some pair needs more than the pre-checks")
-            .0;
-        let before = baseline::intersect::intersects(&a, &hard).unwrap();
+            .min_by(|x, y| (x.1 - 1.0).abs().total_cmp(&(y.1 - 1.0).abs()))
+            .expect("some pair needs more than the pre-checks");
         let now = intersects(&a, &hard).unwrap();
-        assert_eq!(before.intersects, now.intersects);
-        let label = format!("{dim}-D {e} + {e}, t* = {:.4}", before.margin);
-        c.bench_function(
-            &format!("intersects, {label}, baseline ({:?})", before.decided_by),
-            |b| b.iter(|| baseline::intersect::intersects(black_box(&a), black_box(&hard))),
-        );
+        let label = format!("{dim}-D {e} + {e}, t* = {margin:.4}");
         c.bench_function(
             &format!("intersects, {label}, now ({:?})", now.decided_by),
             |b| b.iter(|| intersects(black_box(&a), black_box(&hard)).unwrap()),
         );
-        c.bench_function(&format!("intersection_margin, {label}, baseline"), |b| {
-            b.iter(|| baseline::intersect::intersection_margin(black_box(&a), black_box(&hard)))
-        });
         c.bench_function(&format!("intersection_margin, {label}, now"), |b| {
             b.iter(|| intersection_margin(black_box(&a), black_box(&hard)).unwrap())
         });
