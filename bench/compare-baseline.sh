@@ -6,12 +6,12 @@
 #          --warm-up-time 1 --measurement-time 2
 #
 # REF is checked out in a temporary git worktree and benched there with `--save-baseline base`;
-# then the same benches run here with `--baseline base`, so criterion prints the change against
-# REF for every benchmark. Both runs build into this checkout's target directory (so
-# CARGO_TARGET_DIR is honoured) and so share its criterion/ results. Each tree runs its own bench
-# files: only benchmarks of the same name in both are compared. Name the bench targets
-# (`--bench NAME`): libtest harnesses reject criterion's options. The run ends with a table of
-# mean time now / base for each benchmark measured in both runs.
+# then the same benches run here with `--baseline-lenient base`, so criterion prints the change
+# against REF for every benchmark REF has too. Both runs build into this checkout's target
+# directory (so CARGO_TARGET_DIR is honoured) and so share its criterion/ results. Each tree
+# runs its own bench files: only benchmarks of the same name in both are compared. Name the
+# bench targets (`--bench NAME`): libtest harnesses reject criterion's options. The run ends
+# with a table of mean time now / base for each benchmark measured in both runs.
 set -euo pipefail
 
 if [[ $# -lt 1 ]]; then
@@ -43,7 +43,7 @@ git worktree add --detach "$tmp/tree" "$ref"
 touch "$tmp/base-start"
 (cd "$tmp/tree" && cargo bench "$@" "${separator[@]}" --save-baseline base)
 touch "$tmp/now-start"
-cargo bench "$@" "${separator[@]}" --baseline base
+cargo bench "$@" "${separator[@]}" --baseline-lenient base
 
 python3 - "$CARGO_TARGET_DIR/criterion" "$tmp/base-start" "$tmp/now-start" <<'EOF'
 import json, os, sys
