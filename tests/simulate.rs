@@ -15,7 +15,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use nalgebra::Vector3;
+use nalgebra::DVector;
 use serde_json::Value;
 use v2xgw_codec::link::c2p;
 use v2xgw_codec::link::capture::{frame_datagram, read_capture, C2P_UDP_PORT};
@@ -24,8 +24,8 @@ use v2xgw_codec::link::Framing;
 use v2xgw_codec::view::{self, GenerationTime, MessageView, ObjectFrame};
 use v2xgw_codec::{decode_with_port, encode, MessageType};
 use v2xgw_frames::{
-    measure_object, station_measurement, yaw_rad_from_heading_deg, Geodetic, LocalTangentFrame,
-    Measurement, SenderFrame, StationBounds, StationPose, StationType, StripAxes,
+    measure_object, station_observation, yaw_rad_from_heading_deg, Geodetic, LocalTangentFrame,
+    Observation, SenderFrame, StationBounds, StationPose, StationType, StripAxes,
 };
 
 const SCENARIO: &str = "config/scenarios/occluded_crossing.toml";
@@ -475,10 +475,10 @@ struct Containment {
 
 impl Containment {
     /// Asserts that `m` contains the truth `user` (every strip, the heading, the footprint).
-    fn check(&mut self, kind: &'static str, what: &str, m: &Measurement, user: &Value) {
+    fn check(&mut self, kind: &'static str, what: &str, m: &Observation, user: &Value) {
         assert!(!m.fallbacks.any(), "{what}: fell back: {:?}", m.fallbacks);
         let f = |key: &str| user[key].as_f64().unwrap();
-        let x = Vector3::new(f("east_m"), f("north_m"), f("speed_mps"));
+        let x = DVector::from_vec(vec![f("east_m"), f("north_m"), f("speed_mps")]);
         for (i, strip) in m.strips.iter().enumerate() {
             assert!(
                 strip.contains(&x),
@@ -531,7 +531,7 @@ fn every_cam_and_cpm_object_maps_to_strips_that_contain_the_truth() {
                 .iter()
                 .find(|u| u["station_id"].as_u64() == Some(u64::from(view.station_id)))
                 .unwrap();
-            let m = station_measurement(&sender, StripAxes::Sender).unwrap();
+            let m = station_observation(&sender, StripAxes::Sender).unwrap();
             let kind = if view.message == MessageType::Cam {
                 "cam"
             } else {

@@ -1,6 +1,6 @@
 //! A CAM: the sender's own state, tracked as a road user (the ego's own CAM is the ego pose).
 
-use v2xgw_frames::{station_measurement, StationPose, StripAxes};
+use v2xgw_frames::{station_observation, StationPose, StripAxes};
 use v2xgw_its::MessageView;
 
 use super::accounting::Outcome;
@@ -43,13 +43,13 @@ impl Pipeline {
             .frame_at(&pose.position)
             .ok_or(DropReason::PositionInvalid)?;
         let sender = self.resolve_sender(&pose, &frame)?;
-        let measurement = station_measurement(&sender, StripAxes::Sender)
+        let observation = station_observation(&sender, StripAxes::Sender)
             .map_err(|e| DropReason::of_sender(&e))?;
         self.remember_station_type(view.station_id, pose.station_type);
         Ok(self.track_station(
             view.station_id,
             pose.station_type,
-            &measurement,
+            &observation,
             generated_ms,
             now_ms,
             kind,

@@ -65,14 +65,14 @@ impl Pipeline {
         now_ms: f64,
     ) -> Result<(), DropReason> {
         let id = object.object_id.ok_or(DropReason::NoObjectId)?;
-        let measurement = measure_object(object, sender).map_err(|e| DropReason::of_object(&e))?;
+        let observation = measure_object(object, sender).map_err(|e| DropReason::of_object(&e))?;
         let class = class_of_object(object);
         let report = Report {
             config: self.settings.track_config(&class),
             class,
             sender_type: sender.pose.station_type,
-            measurement: &measurement,
-            time_s: (generated_ms + measurement.time_offset_s * 1000.0) / 1000.0,
+            observation: &observation,
+            time_s: (generated_ms + observation.time_offset_s * 1000.0) / 1000.0,
             received_ms: now_ms,
         };
         let key = TrackKey {

@@ -1,7 +1,7 @@
 //! A C2P NAV record: the OBU's own fix, tracked as the ego's report of itself.
 
 use v2xgw_codec::link::c2p::NavFix;
-use v2xgw_frames::{station_measurement, Geodetic, PositionConfidence, StationPose, StripAxes};
+use v2xgw_frames::{station_observation, Geodetic, PositionConfidence, StationPose, StripAxes};
 use v2xgw_its::StationType;
 
 use super::accounting::Outcome;
@@ -51,7 +51,7 @@ impl Pipeline {
             .frame_at(&position)
             .ok_or(DropReason::PositionInvalid)?;
         let sender = self.resolve_sender(&pose, &frame)?;
-        let measurement = station_measurement(&sender, StripAxes::Sender)
+        let observation = station_observation(&sender, StripAxes::Sender)
             .map_err(|e| DropReason::of_sender(&e))?;
         let fix_ms = nav
             .gps_time_unix_ms
@@ -59,7 +59,7 @@ impl Pipeline {
         Ok(self.track_station(
             self.settings.ego_station_id,
             pose.station_type,
-            &measurement,
+            &observation,
             fix_ms,
             now_ms,
             Decoded::Nav,

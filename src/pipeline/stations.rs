@@ -1,7 +1,7 @@
 //! What the per-message handlers share: the frame origin, each sender's frame, the station
 //! types announced in CAMs and a station's own track.
 
-use v2xgw_frames::{Geodetic, LocalTangentFrame, Measurement, SenderFrame, StationPose};
+use v2xgw_frames::{Geodetic, LocalTangentFrame, Observation, SenderFrame, StationPose};
 use v2xgw_its::StationType;
 
 use super::accounting::Outcome;
@@ -48,7 +48,7 @@ impl Pipeline {
         &mut self,
         station_id: u32,
         station_type: StationType,
-        measurement: &Measurement,
+        observation: &Observation,
         time_ms: f64,
         now_ms: f64,
         kind: Decoded,
@@ -58,8 +58,8 @@ impl Pipeline {
             config: self.settings.track_config(&class),
             class,
             sender_type: station_type,
-            measurement,
-            time_s: (time_ms + measurement.time_offset_s * 1000.0) / 1000.0,
+            observation,
+            time_s: (time_ms + observation.time_offset_s * 1000.0) / 1000.0,
             received_ms: now_ms,
         };
         match self

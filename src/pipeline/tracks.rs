@@ -3,11 +3,8 @@
 
 use std::collections::BTreeMap;
 
-use nalgebra::DVector;
-use v2xgw_estimator::{
-    HeadingInterval, Measurement as EstimatorMeasurement, Strip, Track, TrackConfig, TrackKey,
-};
-use v2xgw_frames::{LengthInterval, Measurement};
+use v2xgw_estimator::{LengthInterval, Track, TrackConfig, TrackKey};
+use v2xgw_frames::Observation;
 use v2xgw_its::StationType;
 
 /// Object id of a station's own track (its CAM), beside the 0..65535 of perceived objects.
@@ -66,29 +63,6 @@ impl NotTracked {
     }
 }
 
-/// The frames measurement as the estimator's, valid at `time_s`.
-pub fn estimator_measurement(m: &Measurement, time_s: f64) -> Result<EstimatorMeasurement, String> {
-    let strips = m
-        .strips
-        .iter()
-        .map(|s| Strip::new(DVector::from_row_slice(&s.h), s.y, s.r))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| e.to_string())?;
-    let heading = if m.heading.half_width_rad >= std::f64::consts::PI {
-        None
-    } else {
-        Some(
-            HeadingInterval::new(m.heading.centre_rad, m.heading.half_width_rad)
-                .map_err(|e| e.to_string())?,
-        )
-    };
-    Ok(EstimatorMeasurement {
-        time: time_s,
-        strips,
-        heading,
-    })
-}
-
 /// What is known of a new report besides its measurement.
 #[derive(Debug, Clone)]
 pub struct Report<'a> {
@@ -98,8 +72,8 @@ pub struct Report<'a> {
     pub sender_type: StationType,
     /// Track configuration for the class.
     pub config: TrackConfig,
-    /// The measurement in ENU.
-    pub measurement: &'a Measurement,
+    /// The observation in ENU.
+    pub observation: &'a Observation,
     /// Its time of validity, s of TimestampIts.
     pub time_s: f64,
     /// Receive time, TimestampIts ms.
@@ -121,10 +95,12 @@ impl TrackTable {
         report: Report<'_>,
         max_objects: usize,
     ) -> Result<(), NotTracked> {
-        let measurement = estimator_measurement(report.measurement, report.time_s)
-            .map_err(NotTracked::Estimator)?;
-        let footprint = report.measurement.footprint;
-        let fallbacks = report.measurement.fallbacks.any();
+        let measurement = report
+            .observation
+            .measurement_at(report.time_s)
+            .map_err(|e| NotTracked::Estimator(e.to_string()))?;
+        let footprint = report.observation.footprint;
+        let fallbacks = report.observation.fallbacks.any();
         if let Some(entry) = self.tracks.get_mut(&key) {
             if measurement.time < entry.track.time() {
                 return Err(NotTracked::OutOfOrder);

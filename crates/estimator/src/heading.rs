@@ -40,9 +40,30 @@ impl HeadingInterval {
         })
     }
 
+    /// An arc computed from bounds that are sound but not checked: `theta` wrapped, `d`
+    /// clamped to [0, pi] (an overflowing `d` is the full circle). A NaN stays NaN, so callers
+    /// that compute `theta` or `d` from untrusted numbers check the result with
+    /// [`HeadingInterval::is_finite`] (or use [`HeadingInterval::new`]).
+    pub fn clamped(theta: f64, d: f64) -> Self {
+        Self {
+            theta: wrap_angle(theta),
+            d: d.clamp(0.0, PI),
+        }
+    }
+
     /// The full circle: heading unknown.
     pub fn unknown() -> Self {
         Self { theta: 0.0, d: PI }
+    }
+
+    /// Whether the arc is the full circle (nothing is known of the heading).
+    pub fn is_unknown(&self) -> bool {
+        self.d >= PI
+    }
+
+    /// Whether centre and half-width are finite numbers.
+    pub fn is_finite(&self) -> bool {
+        self.theta.is_finite() && self.d.is_finite()
     }
 
     /// Centre theta (rad, in (-pi, pi]).
@@ -127,5 +148,14 @@ mod tests {
         assert!(HeadingInterval::new(0.0, -0.1).is_err());
         assert!(HeadingInterval::new(f64::NAN, 0.1).is_err());
         assert_eq!(a.widen(10.0).unwrap().half_width(), PI);
+    }
+
+    #[test]
+    fn clamped_arcs_wrap_and_cap_without_checks() {
+        let c = HeadingInterval::clamped(3.0 * PI, f64::INFINITY);
+        assert!((c.theta() - PI).abs() < 1e-12 && c.is_unknown() && c.is_finite());
+        assert_eq!(HeadingInterval::clamped(0.5, -1.0).half_width(), 0.0);
+        assert!(!HeadingInterval::clamped(f64::NAN, 0.1).is_finite());
+        assert!(!HeadingInterval::new(0.0, 0.1).unwrap().is_unknown());
     }
 }

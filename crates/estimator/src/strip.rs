@@ -65,6 +65,11 @@ impl Strip {
         self.r
     }
 
+    /// `|h^T x - y| - r`: non-positive exactly when `x` lies in the strip (in the units of y).
+    pub fn excess(&self, x: &DVector<f64>) -> f64 {
+        (self.h.dot(x) - self.y).abs() - self.r
+    }
+
     /// True when the state `x` satisfies the strip (boundary included).
     pub fn contains(&self, x: &DVector<f64>) -> bool {
         x.len() == self.h.len() && (self.h.dot(x) - self.y).abs() <= self.r

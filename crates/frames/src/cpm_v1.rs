@@ -32,14 +32,14 @@ use nalgebra::Vector2;
 use v2xgw_its::{ObjectRefPoint, ObjectVelocity, ObjectView};
 
 use crate::error::{finite, finite_opt, FramesError};
-use crate::heading::HeadingInterval;
 use crate::object::{
     confidence_box, object_footprint, object_position, time_offset_s, ObjectParts, ReportedSize,
 };
 use crate::pose::bound_or;
 use crate::relative::{RelativePosition, VelocityBound};
 use crate::sender::SenderFrame;
-use crate::strip::{Fallbacks, Measurement, StripAxes};
+use crate::strip::{Fallbacks, Observation, StripAxes};
+use v2xgw_estimator::HeadingInterval;
 
 /// Where a CPM v1 reference point lies on the object's box, in the object's axes (x along its
 /// yaw, y left), as multiples of half the length and half the width: `top` = +1 (front),
@@ -75,7 +75,7 @@ pub(crate) fn measure(
     object: &ObjectView,
     sender: &SenderFrame,
     axes: StripAxes,
-) -> Result<Measurement, FramesError> {
+) -> Result<Observation, FramesError> {
     let b = &sender.bounds;
     let mut fallbacks = sender.fallbacks;
     let (d, offset_half_m, fell_back) = object_position(object, b)?;
@@ -138,7 +138,7 @@ pub(crate) fn measure(
             }
             None => {
                 fallbacks.object_yaw = true;
-                let h = velocity.map_or_else(HeadingInterval::any, |v| v.direction(sender));
+                let h = velocity.map_or_else(HeadingInterval::unknown, |v| v.direction(sender));
                 (0.0, PI, h)
             }
         };

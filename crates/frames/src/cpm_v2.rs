@@ -31,14 +31,14 @@ use nalgebra::Vector2;
 use v2xgw_its::{ObjectVelocity, ObjectView};
 
 use crate::error::{finite, finite_opt, non_negative, FramesError};
-use crate::heading::HeadingInterval;
 use crate::object::{
     confidence_box, object_footprint, object_position, time_offset_s, ObjectParts, ReportedSize,
 };
 use crate::pose::bound_or;
 use crate::relative::{RelativePosition, VelocityBound};
 use crate::sender::SenderFrame;
-use crate::strip::{Fallbacks, Measurement, StripAxes};
+use crate::strip::{Fallbacks, Observation, StripAxes};
+use v2xgw_estimator::HeadingInterval;
 
 /// The measurement in ENU of a CPM v2 object (in [`v2xgw_its::ObjectFrame::EastNorthAtReference`]),
 /// position strips along `axes`.
@@ -46,7 +46,7 @@ pub(crate) fn measure(
     object: &ObjectView,
     sender: &SenderFrame,
     axes: StripAxes,
-) -> Result<Measurement, FramesError> {
+) -> Result<Observation, FramesError> {
     let b = &sender.bounds;
     let mut fallbacks = sender.fallbacks;
     let (d, offset_half_m, fell_back) = object_position(object, b)?;
@@ -81,7 +81,7 @@ pub(crate) fn measure(
         }
         None => {
             fallbacks.object_yaw = true;
-            velocity.map_or_else(HeadingInterval::any, |v| v.direction(sender))
+            velocity.map_or_else(HeadingInterval::unknown, |v| v.direction(sender))
         }
     };
 

@@ -11,12 +11,13 @@
 
 use std::f64::consts::PI;
 
-use nalgebra::{DMatrix, DVector, Matrix2, Matrix2xX, Rotation2, Vector2};
+use nalgebra::{DMatrix, Matrix2, Matrix2xX, Rotation2, Vector2};
+use v2xgw_estimator::Zonotope;
 
 use crate::error::{finite_all, FramesError};
-use crate::heading::HeadingInterval;
 use crate::rotation::rotated_box_range;
 use crate::sender::SenderFrame;
+use v2xgw_estimator::HeadingInterval;
 
 /// The ego vehicle's pose in the origin's ENU frame with hard bounds.
 #[derive(Debug, Clone, PartialEq)]
@@ -70,31 +71,25 @@ impl EgoPose {
         let heading = ego.heading_in_enu(ego.local_yaw_rad, ego.heading_bound_rad);
         Self {
             centre_enu_m,
-            yaw_rad: heading.centre_rad,
-            yaw_bound_rad: heading.half_width_rad,
+            yaw_rad: heading.theta(),
+            yaw_bound_rad: heading.half_width(),
             position_generators_m: gens,
         }
     }
 
-    /// Maps the set `<centre, generators>` (rows `[east_m, north_m, ...]`) into the ego frame,
-    /// adding the ego pose uncertainty as extra generators (see the module documentation).
-    pub fn to_ego(
-        &self,
-        centre: &DVector<f64>,
-        generators: &DMatrix<f64>,
-    ) -> Result<(DVector<f64>, DMatrix<f64>), FramesError> {
+    /// Maps the set `z` (rows `[east_m, north_m, ...]`) into the ego frame, adding the ego
+    /// pose uncertainty as extra generators (see the module documentation). A zonotope is
+    /// finite by construction; the pose is checked.
+    pub fn to_ego(&self, z: &Zonotope) -> Result<Zonotope, FramesError> {
+        let (centre, generators) = (z.center(), z.generators());
         let n = centre.len();
-        if n < 2 || generators.nrows() != n {
+        if n < 2 {
             return Err(FramesError::Dimension {
-                expected: "centre of length >= 2 and generators with as many rows",
+                expected: "a set of dimension >= 2 (east, north, ...)",
                 rows: generators.nrows(),
                 centre: n,
             });
         }
-        finite_all(
-            "ego.to_ego input set",
-            centre.iter().chain(generators.iter()).copied(),
-        )?;
         // The pose itself is public data (and `from_station` of a huge report can overflow).
         finite_all(
             "ego pose",
@@ -142,15 +137,15 @@ impl EgoPose {
                     .copy_from(&Vector2::new(c * len, s * len));
             }
         }
-        Ok((out_c, out_g))
+        Ok(Zonotope::new(out_c, out_g)?)
     }
 
     /// Maps an ENU heading interval into the ego frame (yaw relative to the ego's x axis),
     /// widened by the ego yaw bound.
     pub fn heading_to_ego(&self, heading: &HeadingInterval) -> HeadingInterval {
-        HeadingInterval::new(
-            heading.centre_rad - self.yaw_rad,
-            heading.half_width_rad + self.yaw_bound_rad,
+        HeadingInterval::clamped(
+            heading.theta() - self.yaw_rad,
+            heading.half_width() + self.yaw_bound_rad,
         )
     }
 }

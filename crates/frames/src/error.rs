@@ -42,6 +42,9 @@ pub enum FramesError {
         /// What the frame calls for, in words.
         expected: &'static str,
     },
+    /// The estimator refused a set, strip or heading interval built from the inputs.
+    #[error("frames: {0}")]
+    Estimator(#[from] v2xgw_estimator::EstimatorError),
     /// A set's centre and generators do not fit together (or have fewer than 2 rows).
     #[error(
         "frames: set dimensions do not match: {expected} (centre {centre}, generator rows {rows})"
@@ -64,6 +67,7 @@ impl FramesError {
             FramesError::OutOfRange { .. } => "out_of_range",
             FramesError::PositionUnavailable { .. } => "position_unavailable",
             FramesError::FrameMismatch { .. } => "frame_mismatch",
+            FramesError::Estimator(_) => "estimator",
             FramesError::Dimension { .. } => "dimension",
         }
     }

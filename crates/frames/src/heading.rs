@@ -1,24 +1,15 @@
 //! Angle conventions: ETSI heading (degrees clockwise from north) and ENU yaw (radians
-//! counter-clockwise from east), plus heading intervals.
+//! counter-clockwise from east). Heading intervals and the wrapping of radians are the
+//! estimator's (`v2xgw_estimator::HeadingInterval`, `wrap_angle`).
 //!
 //! ETSI TS 102 894-2 (CDD) `HeadingValue`: "the orientation of the horizontal velocity vector
 //! with regards to the WGS84 north", `wgs84North (0), wgs84East (900)`, unit 0.1 deg, so a
 //! heading grows clockwise seen from above. ENU yaw grows counter-clockwise from east:
 //! `psi = pi/2 - heading`.
 
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::PI;
 
-use serde::{Deserialize, Serialize};
-
-/// Wraps an angle in radians into (-pi, pi].
-pub fn wrap_pi(angle_rad: f64) -> f64 {
-    let a = (angle_rad + PI).rem_euclid(TAU) - PI;
-    if a <= -PI {
-        a + TAU
-    } else {
-        a
-    }
-}
+use v2xgw_estimator::wrap_angle;
 
 /// Wraps an angle in degrees into [0, 360).
 pub fn wrap_360(angle_deg: f64) -> f64 {
@@ -34,48 +25,13 @@ pub fn wrap_360(angle_deg: f64) -> f64 {
 /// ETSI heading (degrees clockwise from north) -> ENU yaw (radians counter-clockwise from
 /// east) in (-pi, pi]: `psi = pi/2 - heading`.
 pub fn yaw_rad_from_heading_deg(heading_deg: f64) -> f64 {
-    wrap_pi(PI / 2.0 - heading_deg.to_radians())
+    wrap_angle(PI / 2.0 - heading_deg.to_radians())
 }
 
 /// ENU yaw (radians counter-clockwise from east) -> ETSI heading (degrees clockwise from
 /// north) in [0, 360).
 pub fn heading_deg_from_yaw_rad(yaw_rad: f64) -> f64 {
     wrap_360(90.0 - yaw_rad.to_degrees())
-}
-
-/// A closed interval of yaw angles `[centre - half_width, centre + half_width]`, radians,
-/// counter-clockwise from the frame's x axis. `half_width_rad >= pi` means any direction.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct HeadingInterval {
-    /// Centre yaw, radians, in (-pi, pi].
-    pub centre_rad: f64,
-    /// Half-width, radians, in [0, pi].
-    pub half_width_rad: f64,
-}
-
-impl HeadingInterval {
-    /// An interval around `centre_rad` (wrapped) with half-width clamped to [0, pi].
-    pub fn new(centre_rad: f64, half_width_rad: f64) -> Self {
-        Self {
-            centre_rad: wrap_pi(centre_rad),
-            half_width_rad: half_width_rad.clamp(0.0, PI),
-        }
-    }
-
-    /// Every direction (nothing is known about the heading).
-    pub fn any() -> Self {
-        Self::new(0.0, PI)
-    }
-
-    /// Whether `yaw_rad` lies in the interval (modulo 2 pi).
-    pub fn contains(&self, yaw_rad: f64) -> bool {
-        wrap_pi(yaw_rad - self.centre_rad).abs() <= self.half_width_rad + 1e-12
-    }
-
-    /// Whether nothing is known (the interval covers the whole circle).
-    pub fn is_any(&self) -> bool {
-        self.half_width_rad >= PI
-    }
 }
 
 #[cfg(test)]
@@ -114,20 +70,5 @@ mod tests {
             let back = heading_deg_from_yaw_rad(yaw_rad_from_heading_deg(h));
             assert!((back - h).abs() < 1e-9, "{h} -> {back}");
         }
-    }
-
-    #[test]
-    fn wrap_pi_maps_into_half_open_interval() {
-        assert!((wrap_pi(PI) - PI).abs() < 1e-15);
-        assert!((wrap_pi(-PI) - PI).abs() < 1e-15);
-        assert!((wrap_pi(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn interval_contains_across_the_pi_seam() {
-        let iv = HeadingInterval::new(PI - 0.05, 0.1);
-        assert!(iv.contains(-PI + 0.04));
-        assert!(!iv.contains(-PI + 0.06));
-        assert!(HeadingInterval::any().contains(1.234));
     }
 }

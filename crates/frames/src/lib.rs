@@ -10,7 +10,7 @@
 //! 2. [`SenderFrame::resolve`] the sender's [`StationPose`] ([`StationPose::from_view`]) with its type's [`StationBounds`]
 //!    (from [`BoundsConfig::for_station`]).
 //! 3. [`measure_object`] for each perceived object (the codec's [`ObjectView`], CPM v1 or v2);
-//!    [`station_measurement`] for the sender itself (its box centre, from its CAM).
+//!    [`station_observation`] for the sender itself (its box centre, from its CAM).
 //! 4. [`EgoPose::to_ego`] to express estimated sets in the ego frame (x forward, y left,
 //!    origin at the ego box centre).
 //!
@@ -43,11 +43,11 @@ pub use cpm_v1::offset_signs;
 pub use ego::EgoPose;
 pub use error::FramesError;
 pub use geodesy::{Geodetic, LocalTangentFrame};
-pub use heading::{heading_deg_from_yaw_rad, yaw_rad_from_heading_deg, HeadingInterval};
+pub use heading::{heading_deg_from_yaw_rad, wrap_360, yaw_rad_from_heading_deg};
 pub use object::{measure_object, measure_object_along};
 pub use pose::{PositionConfidence, StationPose};
 pub use sender::SenderFrame;
-pub use station_state::station_measurement;
-pub use strip::{Fallbacks, Measurement, Strip, StripAxes};
-pub use v2xgw_estimator::{Footprint, LengthInterval};
+pub use station_state::station_observation;
+pub use strip::{Fallbacks, Observation, StripAxes};
+pub use v2xgw_estimator::{Footprint, HeadingInterval, LengthInterval, Strip};
 pub use v2xgw_its::{MessageView, ObjectRefPoint, ObjectView, StationType};

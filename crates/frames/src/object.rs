@@ -8,18 +8,18 @@ use v2xgw_its::{Measured, ObjectFrame, ObjectView};
 
 use crate::config::StationBounds;
 use crate::error::{finite, non_negative_opt, FramesError};
-use crate::heading::HeadingInterval;
 use crate::pose::bound_or;
 use crate::relative::{unknown_speed_strip, RelativePosition, VelocityBound};
 use crate::sender::SenderFrame;
-use crate::strip::{Fallbacks, Measurement, StripAxes};
+use crate::strip::{Fallbacks, Observation, StripAxes};
+use v2xgw_estimator::HeadingInterval;
 
 /// The measurement in ENU of a perceived object, strips along the reporting frame's axes
 /// (the sender's body axes for a CPM v1 vehicle, east/north otherwise).
 pub fn measure_object(
     object: &ObjectView,
     sender: &SenderFrame,
-) -> Result<Measurement, FramesError> {
+) -> Result<Observation, FramesError> {
     measure_object_along(object, sender, StripAxes::Sender)
 }
 
@@ -29,7 +29,7 @@ pub fn measure_object_along(
     object: &ObjectView,
     sender: &SenderFrame,
     axes: StripAxes,
-) -> Result<Measurement, FramesError> {
+) -> Result<Observation, FramesError> {
     match object.frame {
         ObjectFrame::SenderReferencePoint => crate::cpm_v1::measure(object, sender, axes),
         ObjectFrame::EastNorthAtReference => crate::cpm_v2::measure(object, sender, axes),
@@ -174,13 +174,13 @@ impl ObjectParts {
         &self,
         sender: &SenderFrame,
         axes: StripAxes,
-    ) -> Result<Measurement, FramesError> {
-        let [s1, s2] = self.position.strips(sender, axes);
-        let speed = self.velocity.map_or_else(
-            || unknown_speed_strip(sender.bounds.max_object_speed_mps),
-            |v| v.speed_strip(),
-        );
-        Measurement {
+    ) -> Result<Observation, FramesError> {
+        let [s1, s2] = self.position.strips(sender, axes)?;
+        let speed = match self.velocity {
+            Some(v) => v.speed_strip()?,
+            None => unknown_speed_strip(sender.bounds.max_object_speed_mps)?,
+        };
+        Observation {
             strips: [s1, s2, speed],
             heading: self.heading,
             footprint: self.footprint,

@@ -18,11 +18,14 @@ use std::f64::consts::PI;
 
 use nalgebra::{Matrix2, Rotation2, Vector2};
 
-use crate::heading::HeadingInterval;
 use crate::pose::ellipse_support;
 use crate::rotation::rotated_box_range;
 use crate::sender::SenderFrame;
-use crate::strip::{Strip, StripAxes};
+use v2xgw_estimator::HeadingInterval;
+use v2xgw_estimator::Strip;
+
+use crate::error::FramesError;
+use crate::strip::{strip, StripAxes};
 
 /// A position reported relative to a sender, with everything needed to bound it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,7 +50,11 @@ pub(crate) struct RelativePosition {
 
 impl RelativePosition {
     /// Strip along the unit ENU direction `h` (see the module documentation).
-    pub fn strip_along(&self, sender: &SenderFrame, h: &Vector2<f64>) -> Strip {
+    pub fn strip_along(
+        &self,
+        sender: &SenderFrame,
+        h: &Vector2<f64>,
+    ) -> Result<Strip, FramesError> {
         let w = self.to_enu.transpose() * h;
         let (lo1, hi1) = rotated_box_range(
             &w,
@@ -66,17 +73,17 @@ impl RelativePosition {
             h.dot(&sender.reference_enu_m) + w.dot(&self.offset_m) + w_obj.dot(&self.to_centre_m);
         let sender_support = ellipse_support(&sender.position_shape_m2, h);
         let vertical = h.dot(&sender.axes.up).abs() * sender.bounds.vertical_offset_m;
-        Strip {
-            h: [h.x, h.y, 0.0],
-            y: nominal + 0.5 * (lo1 + hi1 + lo2 + hi2),
-            r: 0.5 * (hi1 - lo1 + hi2 - lo2) + sender_support + vertical + sender.axes_shift_m,
-        }
+        strip(
+            [h.x, h.y, 0.0],
+            nominal + 0.5 * (lo1 + hi1 + lo2 + hi2),
+            0.5 * (hi1 - lo1 + hi2 - lo2) + sender_support + vertical + sender.axes_shift_m,
+        )
     }
 
     /// The two position strips: along the reporting frame's axes in ENU (the unit-normalised
     /// rows of `A^-1`, exact even where the local axes are not orthogonal in the origin's
     /// plane) or along east and north.
-    pub fn strips(&self, sender: &SenderFrame, axes: StripAxes) -> [Strip; 2] {
+    pub fn strips(&self, sender: &SenderFrame, axes: StripAxes) -> Result<[Strip; 2], FramesError> {
         let rows = match axes {
             StripAxes::Sender => {
                 // A is a rotation up to a cos(tilt) ~ 1 - 5e-6 factor: always invertible.
@@ -89,10 +96,10 @@ impl RelativePosition {
             }
             StripAxes::EastNorth => [Vector2::x(), Vector2::y()],
         };
-        [
-            self.strip_along(sender, &rows[0]),
-            self.strip_along(sender, &rows[1]),
-        ]
+        Ok([
+            self.strip_along(sender, &rows[0])?,
+            self.strip_along(sender, &rows[1])?,
+        ])
     }
 }
 
@@ -157,30 +164,31 @@ impl VelocityBound {
     }
 
     /// The speed strip on the state's third component.
-    pub fn speed_strip(&self) -> Strip {
+    pub fn speed_strip(&self) -> Result<Strip, FramesError> {
         let (lo, hi) = self.speed_mps;
-        Strip {
-            h: [0.0, 0.0, 1.0],
-            y: 0.5 * (lo + hi),
-            r: 0.5 * (hi - lo),
-        }
+        speed_strip(lo, hi)
     }
 
     /// The direction of motion as a heading interval in ENU (any heading if unbounded or the
     /// speed may be zero).
     pub fn direction(&self, sender: &SenderFrame) -> HeadingInterval {
         if self.direction_bound_rad >= PI || self.speed_mps.0 <= 0.0 {
-            return HeadingInterval::any();
+            return HeadingInterval::unknown();
         }
         sender.heading_in_enu(self.direction_local_rad, self.direction_bound_rad)
     }
 }
 
 /// Speed strip covering `[0, max_mps]` (velocity unavailable).
-pub(crate) fn unknown_speed_strip(max_mps: f64) -> Strip {
-    Strip {
-        h: [0.0, 0.0, 1.0],
-        y: 0.5 * max_mps,
-        r: 0.5 * max_mps,
-    }
+pub(crate) fn unknown_speed_strip(max_mps: f64) -> Result<Strip, FramesError> {
+    strip([0.0, 0.0, 1.0], 0.5 * max_mps, 0.5 * max_mps)
+}
+
+/// Speed strip covering `[lo_mps, hi_mps]`.
+pub(crate) fn speed_strip(lo_mps: f64, hi_mps: f64) -> Result<Strip, FramesError> {
+    strip(
+        [0.0, 0.0, 1.0],
+        0.5 * (lo_mps + hi_mps),
+        0.5 * (hi_mps - lo_mps),
+    )
 }

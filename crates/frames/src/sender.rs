@@ -8,7 +8,9 @@ use nalgebra::{Matrix2, Rotation2, Vector2};
 use crate::config::StationBounds;
 use crate::error::{finite_all, FramesError};
 use crate::geodesy::{LocalAxes, LocalTangentFrame, WGS84_A_M, WGS84_E2};
-use crate::heading::{yaw_rad_from_heading_deg, HeadingInterval};
+use v2xgw_estimator::HeadingInterval;
+
+use crate::heading::yaw_rad_from_heading_deg;
 use v2xgw_estimator::LengthInterval;
 
 use crate::pose::{bound_or, StationPose};
@@ -207,7 +209,7 @@ impl SenderFrame {
     pub fn heading_in_enu(&self, local_yaw_rad: f64, local_bound_rad: f64) -> HeadingInterval {
         let (s, c) = local_yaw_rad.sin_cos();
         let v = self.axes.east_north * Vector2::new(c, s);
-        HeadingInterval::new(
+        HeadingInterval::clamped(
             v.y.atan2(v.x),
             local_bound_rad + self.north_rotation_bound_rad + self.axes.up.norm_squared(),
         )

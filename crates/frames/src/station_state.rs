@@ -4,21 +4,21 @@
 
 use nalgebra::Vector2;
 
-use crate::error::FramesError;
-use crate::relative::RelativePosition;
-use crate::sender::SenderFrame;
 use v2xgw_estimator::Footprint;
 
-use crate::strip::{Measurement, Strip, StripAxes};
+use crate::error::FramesError;
+use crate::relative::{speed_strip, RelativePosition};
+use crate::sender::SenderFrame;
+use crate::strip::{Observation, StripAxes};
 
-/// The station's own state as a measurement: position strips along its body axes (or
+/// The station's own state as an observation: position strips along its body axes (or
 /// `axes`), its speed, heading and footprint. `time_offset_s` is 0 (the message time).
 ///
 /// Errors only if a huge (finite) input overflowed.
-pub fn station_measurement(
+pub fn station_observation(
     sender: &SenderFrame,
     axes: StripAxes,
-) -> Result<Measurement, FramesError> {
+) -> Result<Observation, FramesError> {
     let (to_centre_m, to_centre_half_m) = sender.reference_to_centre_body();
     let rel = RelativePosition {
         to_enu: sender.body_to_enu(),
@@ -30,16 +30,12 @@ pub fn station_measurement(
         yaw_rad: 0.0,
         yaw_bound_rad: 0.0,
     };
-    let [s1, s2] = rel.strips(sender, axes);
+    let [s1, s2] = rel.strips(sender, axes)?;
     let s = sender.speed_mps.abs();
     let lo = (s - sender.speed_bound_mps).max(0.0);
     let hi = s + sender.speed_bound_mps;
-    let speed = Strip {
-        h: [0.0, 0.0, 1.0],
-        y: 0.5 * (lo + hi),
-        r: 0.5 * (hi - lo),
-    };
-    Measurement {
+    let speed = speed_strip(lo, hi)?;
+    Observation {
         strips: [s1, s2, speed],
         heading: sender.heading_in_enu(sender.local_yaw_rad, sender.heading_bound_rad),
         footprint: Footprint {

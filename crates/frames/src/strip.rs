@@ -1,43 +1,20 @@
-//! The estimator's input: strips `|h x - y| <= r` on the state `x = [east, north, speed]`, a
-//! heading interval, a footprint, and flags saying which inputs fell back to configured bounds.
+//! What frames gives the estimator: strips `|h x - y| <= r` on the state `x = [east, north,
+//! speed]`, a heading interval, a footprint (the estimator's types), and flags saying which
+//! inputs fell back to configured bounds.
 
-use nalgebra::{RowVector3, Vector3};
+use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
+use v2xgw_estimator::{Footprint, HeadingInterval, Measurement, Strip};
 
 use crate::error::{finite_all, FramesError};
-use v2xgw_estimator::Footprint;
 
-use crate::heading::HeadingInterval;
-
-/// One strip `{ x : |h x - y| <= r }` on the state `x = [east_m, north_m, speed_mps]`.
-///
-/// Position strips have a unit `h` in the east/north plane (a sender axis in ENU) and `y`, `r`
-/// in metres; the speed strip has `h = [0, 0, 1]` and `y`, `r` in m/s.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Strip {
-    /// Row `h_i` of `H`.
-    pub h: [f64; 3],
-    /// Measured value `y_i` (metres or m/s).
-    pub y: f64,
-    /// Half-width `r_i >= 0` (metres or m/s).
-    pub r: f64,
-}
-
-impl Strip {
-    /// `h` as an nalgebra row.
-    pub fn h_row(&self) -> RowVector3<f64> {
-        RowVector3::new(self.h[0], self.h[1], self.h[2])
-    }
-
-    /// `|h x - y| - r`: non-positive exactly when `x` lies in the strip.
-    pub fn excess(&self, x: &Vector3<f64>) -> f64 {
-        ((self.h_row() * x)[0] - self.y).abs() - self.r
-    }
-
-    /// Whether `x` lies in the strip.
-    pub fn contains(&self, x: &Vector3<f64>) -> bool {
-        self.excess(x) <= 0.0
-    }
+/// One strip `{ x : |h x - y| <= r }` on the state `x = [east_m, north_m, speed_mps]`: the
+/// estimator's, built from frames' numbers. Position strips have a unit `h` in the east/north
+/// plane (a sender axis in ENU) and `y`, `r` in metres; the speed strip has `h = [0, 0, 1]`
+/// and `y`, `r` in m/s. A number that overflowed is an error.
+pub(crate) fn strip(h: [f64; 3], y: f64, r: f64) -> Result<Strip, FramesError> {
+    finite_all("measurement (overflow)", [h[0], h[1], h[2], y, r])?;
+    Ok(Strip::new(DVector::from_row_slice(&h), y, r)?)
 }
 
 /// Which inputs were unavailable and replaced by configured bounds (`true` = fell back).
@@ -84,8 +61,8 @@ impl Fallbacks {
 }
 
 /// Everything one report says about one road user, as sets in the origin's ENU frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Measurement {
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observation {
     /// `[first position strip, second position strip, speed strip]`. The position rows are the
     /// reporting frame's axes in ENU (sender x/y for vehicles in CPM v1, local east/north for
     /// RSUs and CPM v2), or east/north when asked for the axis-aligned alternative.
@@ -100,28 +77,44 @@ pub struct Measurement {
     pub fallbacks: Fallbacks,
 }
 
-impl Measurement {
+impl Observation {
     /// Whether the state `x = [east_m, north_m, speed_mps]` lies in every strip.
     pub fn contains(&self, x: &Vector3<f64>) -> bool {
-        self.strips.iter().all(|s| s.contains(x))
+        let x = DVector::from_column_slice(x.as_slice());
+        self.strips.iter().all(|s| s.contains(&x))
     }
 
-    /// The measurement itself if every number in it is finite (huge inputs can overflow).
+    /// The estimator's measurement, valid at `time_s`: the strips, and the heading interval
+    /// unless it is the full circle (validated again: finite and wrapped).
+    pub fn measurement_at(&self, time_s: f64) -> Result<Measurement, FramesError> {
+        let heading = if self.heading.is_unknown() {
+            None
+        } else {
+            Some(HeadingInterval::new(
+                self.heading.theta(),
+                self.heading.half_width(),
+            )?)
+        };
+        Ok(Measurement {
+            time: time_s,
+            strips: self.strips.to_vec(),
+            heading,
+        })
+    }
+
+    /// The observation itself if every number in it is finite (huge inputs can overflow; the
+    /// strips are checked when built).
     pub(crate) fn checked(self) -> Result<Self, FramesError> {
-        let strips = self
-            .strips
-            .iter()
-            .flat_map(|s| [s.h[0], s.h[1], s.h[2], s.y, s.r]);
         let rest = [
-            self.heading.centre_rad,
-            self.heading.half_width_rad,
+            self.heading.theta(),
+            self.heading.half_width(),
             self.footprint.length.lo_m,
             self.footprint.length.hi_m,
             self.footprint.width.lo_m,
             self.footprint.width.hi_m,
             self.time_offset_s,
         ];
-        finite_all("measurement (overflow)", strips.chain(rest))?;
+        finite_all("measurement (overflow)", rest)?;
         Ok(self)
     }
 }
@@ -142,16 +135,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn strip_contains_points_within_its_half_width() {
-        let s = Strip {
-            h: [0.6, 0.8, 0.0],
-            y: 10.0,
-            r: 1.0,
-        };
-        assert!(s.contains(&Vector3::new(6.0, 8.0, 99.0)));
-        assert!(s.contains(&Vector3::new(6.6, 8.8, 0.0)));
-        assert!(!s.contains(&Vector3::new(6.7, 8.8, 0.0)));
-        assert!((s.excess(&Vector3::new(0.0, 0.0, 0.0)) - 9.0).abs() < 1e-12);
+    fn strips_of_overflowed_numbers_are_errors() {
+        let s = strip([0.6, 0.8, 0.0], 10.0, 1.0).unwrap();
+        assert!(s.contains(&DVector::from_vec(vec![6.6, 8.8, 0.0])));
+        assert!(!s.contains(&DVector::from_vec(vec![6.7, 8.8, 0.0])));
+        assert!(matches!(
+            strip([0.0, 0.0, 1.0], 1.0, f64::INFINITY),
+            Err(FramesError::NonFinite { .. })
+        ));
     }
 
     #[test]

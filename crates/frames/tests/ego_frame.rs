@@ -4,25 +4,39 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use nalgebra::{DMatrix, DVector, Matrix2xX, Rotation2, Vector2};
 use proptest::prelude::*;
+use v2xgw_estimator::Zonotope;
 use v2xgw_frames::{
     EgoPose, FramesError, Geodetic, HeadingInterval, LocalTangentFrame, PositionConfidence,
     SenderFrame, StationBounds, StationPose, StationType,
 };
+
+/// `<c, g>` in the ego frame, as centre and generators.
+fn to_ego(
+    ego: &EgoPose,
+    c: &DVector<f64>,
+    g: &DMatrix<f64>,
+) -> Result<(DVector<f64>, DMatrix<f64>), FramesError> {
+    let z = ego.to_ego(&Zonotope::new(c.clone(), g.clone())?)?;
+    Ok((z.center().clone(), z.generators().clone()))
+}
 
 #[test]
 fn exact_ego_facing_north_maps_north_to_forward_and_west_to_left() {
     let ego = EgoPose::exact(Vector2::new(10.0, 5.0), FRAC_PI_2);
     let c = DVector::from_vec(vec![10.0, 15.0, 3.0]);
     let g = DMatrix::from_column_slice(3, 2, &[1.0, 0.0, 0.0, 0.0, 2.0, 0.5]);
-    let (c2, g2) = ego.to_ego(&c, &g).unwrap();
+    let (c2, g2) = to_ego(&ego, &c, &g).unwrap();
     assert!((c2[0] - 10.0).abs() < 1e-12 && c2[1].abs() < 1e-12 && c2[2] == 3.0);
     // East (1, 0) is to the right (y = -1); north (0, 2) is forward (x = 2); speed untouched.
     assert!((g2[(0, 0)]).abs() < 1e-12 && (g2[(1, 0)] + 1.0).abs() < 1e-12);
     assert!((g2[(0, 1)] - 2.0).abs() < 1e-12 && g2[(1, 1)].abs() < 1e-12 && g2[(2, 1)] == 0.5);
     assert_eq!(g2.ncols(), 2);
-    let (c3, _) = ego
-        .to_ego(&DVector::from_vec(vec![0.0, 5.0]), &DMatrix::zeros(2, 0))
-        .unwrap();
+    let (c3, _) = to_ego(
+        &ego,
+        &DVector::from_vec(vec![0.0, 5.0]),
+        &DMatrix::zeros(2, 0),
+    )
+    .unwrap();
     assert!(
         c3[0].abs() < 1e-12 && (c3[1] - 10.0).abs() < 1e-12,
         "{c3:?}"
@@ -65,21 +79,27 @@ fn ego_box_centre_is_half_a_length_behind_its_front() {
 #[test]
 fn mismatched_or_non_finite_sets_are_errors() {
     let ego = EgoPose::exact(Vector2::zeros(), 0.0);
+    let line = Zonotope::new(DVector::from_vec(vec![1.0]), DMatrix::zeros(1, 1)).unwrap();
+    assert!(matches!(
+        ego.to_ego(&line),
+        Err(FramesError::Dimension { .. })
+    ));
+    // Sets that do not fit together or hold a NaN are no zonotopes to begin with.
     let c = DVector::from_vec(vec![1.0, 2.0, 3.0]);
     assert!(matches!(
-        ego.to_ego(&c, &DMatrix::zeros(2, 1)),
-        Err(FramesError::Dimension { .. })
+        to_ego(&ego, &c, &DMatrix::zeros(2, 1)),
+        Err(FramesError::Estimator(_))
     ));
     let c = DVector::from_vec(vec![1.0, f64::NAN, 3.0]);
     assert!(matches!(
-        ego.to_ego(&c, &DMatrix::zeros(3, 1)),
-        Err(FramesError::NonFinite { .. })
+        to_ego(&ego, &c, &DMatrix::zeros(3, 1)),
+        Err(FramesError::Estimator(_))
     ));
     // A non-finite ego pose is an error too, not a NaN set.
     let bad = EgoPose::exact(Vector2::new(f64::INFINITY, 0.0), 0.0);
     let c = DVector::from_vec(vec![1.0, 2.0, 3.0]);
     assert!(matches!(
-        bad.to_ego(&c, &DMatrix::zeros(3, 1)),
+        to_ego(&bad, &c, &DMatrix::zeros(3, 1)),
         Err(FramesError::NonFinite {
             field: "ego pose",
             ..
@@ -91,8 +111,8 @@ fn mismatched_or_non_finite_sets_are_errors() {
 fn heading_interval_turns_with_the_ego_and_widens_by_its_bound() {
     let mut ego = EgoPose::exact(Vector2::zeros(), FRAC_PI_2);
     ego.yaw_bound_rad = 0.01;
-    let h = ego.heading_to_ego(&HeadingInterval::new(PI, 0.02));
-    assert!((h.centre_rad - FRAC_PI_2).abs() < 1e-12 && (h.half_width_rad - 0.03).abs() < 1e-12);
+    let h = ego.heading_to_ego(&HeadingInterval::clamped(PI, 0.02));
+    assert!((h.theta() - FRAC_PI_2).abs() < 1e-12 && (h.half_width() - 0.03).abs() < 1e-12);
 }
 
 /// Whether `x` may lie in `<c, g>`: no sampled direction separates it (a necessary condition;
@@ -145,7 +165,7 @@ proptest! {
         let true_yaw = yaw + yaw_u * yaw_bound;
         let p = Vector2::new(x[0], x[1]) - Vector2::new(true_centre[0], true_centre[1]);
         let x_ego = Rotation2::new(-true_yaw) * p;
-        let (c2, g2) = ego.to_ego(&c, &g).unwrap();
+        let (c2, g2) = to_ego(&ego, &c, &g).unwrap();
         prop_assert!(not_separated(&x_ego, &c2, &g2).is_ok(), "{:?}", not_separated(&x_ego, &c2, &g2));
         // Speed row: untouched.
         prop_assert_eq!(c2[2], 4.0);

@@ -4,7 +4,7 @@
 use std::f64::consts::PI;
 
 use v2xgw_frames::{
-    measure_object, station_measurement, FramesError, Geodetic, LocalTangentFrame, ObjectRefPoint,
+    measure_object, station_observation, FramesError, Geodetic, LocalTangentFrame, ObjectRefPoint,
     ObjectView, SenderFrame, StationBounds, StationPose, StationType, StripAxes,
 };
 use v2xgw_its::{Measured, ObjectFrame, ObjectVelocity};
@@ -87,14 +87,14 @@ fn missing_sender_heading_means_any_rotation_and_a_flag() {
     };
     let m = measure_object(&full_object(), &resolve(&pose)).unwrap();
     assert!(m.fallbacks.sender_heading);
-    assert!(m.heading.is_any());
+    assert!(m.heading.is_unknown());
     // The object could be anywhere on a circle of ~20 m: strips grow to at least that radius.
     assert!(
-        m.strips[0].r > 19.0 && m.strips[1].r > 19.0,
+        m.strips[0].r() > 19.0 && m.strips[1].r() > 19.0,
         "{:?}",
         m.strips
     );
-    assert!(full.strips[0].r < 2.0);
+    assert!(full.strips[0].r() < 2.0);
 }
 
 #[test]
@@ -112,9 +112,9 @@ fn missing_sender_confidences_use_the_configured_fallbacks() {
     assert!(s.fallbacks.sender_speed_confidence);
     assert!((s.heading_bound_rad - b.fallback_heading_deg.to_radians()).abs() < 1e-12);
     assert_eq!(s.speed_bound_mps, b.fallback_speed_mps);
-    let m = station_measurement(&s, StripAxes::Sender).unwrap();
+    let m = station_observation(&s, StripAxes::Sender).unwrap();
     // The fallback position radius enters every position strip.
-    assert!(m.strips[0].r >= b.fallback_position_m && m.strips[1].r >= b.fallback_position_m);
+    assert!(m.strips[0].r() >= b.fallback_position_m && m.strips[1].r() >= b.fallback_position_m);
     assert!(m.fallbacks.sender_position_confidence);
 }
 
@@ -125,16 +125,16 @@ fn missing_sender_length_uses_zero_to_max_length() {
         ..full_pose()
     };
     let s = resolve(&pose);
-    let m = station_measurement(&s, StripAxes::Sender).unwrap();
+    let m = station_observation(&s, StripAxes::Sender).unwrap();
     assert!(m.fallbacks.sender_length);
     // Heading east, centre somewhere in [-max/2, 0] east of the front: strip along x covers it.
     let max = StationBounds::vehicle_default().max_length_m;
     assert!(
-        (m.strips[0].y + 0.25 * max).abs() < 1e-6,
+        (m.strips[0].y() + 0.25 * max).abs() < 1e-6,
         "{:?}",
         m.strips[0]
     );
-    assert!(m.strips[0].r >= 0.25 * max);
+    assert!(m.strips[0].r() >= 0.25 * max);
     assert_eq!(m.footprint.length.hi_m, max);
 }
 
@@ -156,10 +156,10 @@ fn missing_object_confidences_and_values_are_flagged() {
     assert!(f.object_width && f.object_dimension_confidence);
     assert!(!f.object_length && !f.sender_heading);
     // Velocity unavailable: speed strip is [0, max_object_speed].
-    assert_eq!(m.strips[2].y, 0.5 * b.max_object_speed_mps);
-    assert_eq!(m.strips[2].r, 0.5 * b.max_object_speed_mps);
+    assert_eq!(m.strips[2].y(), 0.5 * b.max_object_speed_mps);
+    assert_eq!(m.strips[2].r(), 0.5 * b.max_object_speed_mps);
     // Yaw and velocity unavailable: any heading.
-    assert!((m.heading.half_width_rad - PI).abs() < 1e-12);
+    assert!((m.heading.half_width() - PI).abs() < 1e-12);
     assert_eq!(m.footprint.width.hi_m, b.max_object_width_m);
     assert!((m.footprint.length.half_m() - b.fallback_object_dimension_m).abs() < 1e-12);
 }
@@ -179,11 +179,11 @@ fn missing_yaw_takes_the_heading_from_the_velocity() {
     assert!(m.fallbacks.object_yaw);
     // Sender heading east, object moving left = north.
     assert!(
-        (m.heading.centre_rad - PI / 2.0).abs() < 1e-9,
+        (m.heading.theta() - PI / 2.0).abs() < 1e-9,
         "{:?}",
         m.heading
     );
-    assert!(m.heading.half_width_rad < 0.2);
+    assert!(m.heading.half_width() < 0.2);
 }
 
 #[test]
@@ -357,7 +357,7 @@ fn finite_inputs_that_overflow_are_errors_not_nan_outputs() {
         ..full_pose()
     };
     assert!(matches!(
-        station_measurement(&resolve(&pose), StripAxes::Sender),
+        station_observation(&resolve(&pose), StripAxes::Sender),
         Err(FramesError::NonFinite { .. })
     ));
 }

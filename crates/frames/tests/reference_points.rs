@@ -8,8 +8,8 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use nalgebra::Vector2;
 use v2xgw_frames::{
-    measure_object, station_measurement, Geodetic, LocalTangentFrame, Measurement, ObjectRefPoint,
-    ObjectView, PositionConfidence, SenderFrame, StationBounds, StationPose, StationType,
+    measure_object, station_observation, Geodetic, LocalTangentFrame, ObjectRefPoint, ObjectView,
+    Observation, PositionConfidence, SenderFrame, StationBounds, StationPose, StationType,
     StripAxes,
 };
 use v2xgw_its::{Measured, ObjectFrame, ObjectVelocity};
@@ -48,14 +48,14 @@ fn sender(station_type: StationType, heading_deg: f64, length_m: f64) -> SenderF
 }
 
 /// The (east, north) point where the two position strips of `m` cross.
-fn position(m: &Measurement) -> Vector2<f64> {
+fn position(m: &Observation) -> Vector2<f64> {
     let h = nalgebra::Matrix2::new(
-        m.strips[0].h[0],
-        m.strips[0].h[1],
-        m.strips[1].h[0],
-        m.strips[1].h[1],
+        m.strips[0].h()[0],
+        m.strips[0].h()[1],
+        m.strips[1].h()[0],
+        m.strips[1].h()[1],
     );
-    h.try_inverse().unwrap() * Vector2::new(m.strips[0].y, m.strips[1].y)
+    h.try_inverse().unwrap() * Vector2::new(m.strips[0].y(), m.strips[1].y())
 }
 
 /// A value known exactly (zero confidence).
@@ -105,26 +105,26 @@ fn assert_close(a: Vector2<f64>, b: Vector2<f64>) {
 
 #[test]
 fn vehicle_box_centre_is_half_a_length_behind_the_front_centre_heading_east() {
-    let m = station_measurement(
+    let m = station_observation(
         &sender(StationType::PassengerCar, 90.0, 4.0),
         StripAxes::Sender,
     )
     .unwrap();
     assert_close(position(&m), Vector2::new(-2.0, 0.0));
-    assert!(m.strips.iter().all(|s| s.r < 1e-6), "{:?}", m.strips);
+    assert!(m.strips.iter().all(|s| s.r() < 1e-6), "{:?}", m.strips);
     // Strip rows are the vehicle's axes: forward = east, left = north.
-    assert!((m.strips[0].h[0] - 1.0).abs() < TOL && (m.strips[1].h[1] - 1.0).abs() < TOL);
+    assert!((m.strips[0].h()[0] - 1.0).abs() < TOL && (m.strips[1].h()[1] - 1.0).abs() < TOL);
 }
 
 #[test]
 fn vehicle_box_centre_heading_north_and_heading_south_west() {
-    let m = station_measurement(
+    let m = station_observation(
         &sender(StationType::HeavyTruck, 0.0, 12.0),
         StripAxes::Sender,
     )
     .unwrap();
     assert_close(position(&m), Vector2::new(0.0, -6.0));
-    let m = station_measurement(
+    let m = station_observation(
         &sender(StationType::PassengerCar, 225.0, 4.0),
         StripAxes::Sender,
     )
@@ -138,15 +138,15 @@ fn unknown_station_type_box_centre_is_anywhere_from_its_position_to_half_a_lengt
     // Heading east, 4 m long: a vehicle's centre would be at (-2, 0), a point-like station's
     // at (0, 0); an unknown type may be either, and the strip along its x axis spans both.
     let m =
-        station_measurement(&sender(StationType::Unknown, 90.0, 4.0), StripAxes::Sender).unwrap();
-    let along_x = m.strips[0];
-    assert!((along_x.h[0] - 1.0).abs() < TOL, "{along_x:?}");
+        station_observation(&sender(StationType::Unknown, 90.0, 4.0), StripAxes::Sender).unwrap();
+    let along_x = &m.strips[0];
+    assert!((along_x.h()[0] - 1.0).abs() < TOL, "{along_x:?}");
     assert!(
-        (along_x.y + 1.0).abs() < TOL && (along_x.r - 1.0).abs() < 1e-6,
+        (along_x.y() + 1.0).abs() < TOL && (along_x.r() - 1.0).abs() < 1e-6,
         "{along_x:?}"
     );
     assert!(
-        m.strips[1].y.abs() < TOL && m.strips[1].r < 1e-6,
+        m.strips[1].y().abs() < TOL && m.strips[1].r() < 1e-6,
         "{:?}",
         m.strips[1]
     );
@@ -154,7 +154,7 @@ fn unknown_station_type_box_centre_is_anywhere_from_its_position_to_half_a_lengt
 
 #[test]
 fn rsu_reference_point_is_its_position() {
-    let m = station_measurement(
+    let m = station_observation(
         &sender(StationType::RoadSideUnit, 0.0, 4.0),
         StripAxes::Sender,
     )
@@ -167,7 +167,7 @@ fn cpm_v1_from_an_rsu_is_east_north_whatever_its_heading() {
     let s = sender(StationType::RoadSideUnit, 45.0, 0.0);
     let m = measure_object(&v1_object(10.0, 5.0), &s).unwrap();
     assert_close(position(&m), Vector2::new(10.0, 5.0));
-    assert!((m.strips[0].h[0] - 1.0).abs() < TOL && (m.strips[1].h[1] - 1.0).abs() < TOL);
+    assert!((m.strips[0].h()[0] - 1.0).abs() < TOL && (m.strips[1].h()[1] - 1.0).abs() < TOL);
 }
 
 #[test]
@@ -176,9 +176,9 @@ fn cpm_v1_from_a_vehicle_is_in_its_body_frame() {
     let s = sender(StationType::PassengerCar, 0.0, 4.0);
     let m = measure_object(&v1_object(10.0, 5.0), &s).unwrap();
     assert_close(position(&m), Vector2::new(-5.0, 10.0));
-    assert!((m.strips[0].h[1] - 1.0).abs() < TOL, "{:?}", m.strips[0]);
-    assert!((m.strips[0].y - 10.0).abs() < TOL);
-    assert!((m.strips[1].h[0] + 1.0).abs() < TOL && (m.strips[1].y - 5.0).abs() < TOL);
+    assert!((m.strips[0].h()[1] - 1.0).abs() < TOL, "{:?}", m.strips[0]);
+    assert!((m.strips[0].y() - 10.0).abs() < TOL);
+    assert!((m.strips[1].h()[0] + 1.0).abs() < TOL && (m.strips[1].y() - 5.0).abs() < TOL);
     // Heading east: x = east, y = north.
     let s = sender(StationType::PassengerCar, 90.0, 4.0);
     assert_close(
@@ -248,7 +248,7 @@ fn cpm_v1_yaw_is_counter_clockwise_from_the_sender_axis() {
     o.yaw_deg = exact(90.0);
     let m = measure_object(&o, &s).unwrap();
     assert!(
-        (m.heading.centre_rad - FRAC_PI_2).abs() < 1e-9,
+        (m.heading.theta() - FRAC_PI_2).abs() < 1e-9,
         "{:?}",
         m.heading
     );
@@ -257,7 +257,7 @@ fn cpm_v1_yaw_is_counter_clockwise_from_the_sender_axis() {
     let m = measure_object(&o, &s).unwrap();
     let expected = PI + 0.1_f64.to_radians() - 2.0 * PI;
     assert!(
-        (m.heading.centre_rad - expected).abs() < 1e-9,
+        (m.heading.theta() - expected).abs() < 1e-9,
         "{:?}",
         m.heading
     );
@@ -273,7 +273,7 @@ fn cpm_v1_vehicle_speeds_are_relative_to_the_sender() {
     o.velocity = exact_cartesian(-10.0, 0.0);
     let m = measure_object(&o, &s).unwrap();
     assert!(
-        m.strips[2].y.abs() < TOL && m.strips[2].r < TOL,
+        m.strips[2].y().abs() < TOL && m.strips[2].r() < TOL,
         "{:?}",
         m.strips[2]
     );
@@ -281,7 +281,7 @@ fn cpm_v1_vehicle_speeds_are_relative_to_the_sender() {
     o.velocity = exact_cartesian(0.0, 3.0);
     let m = measure_object(&o, &s).unwrap();
     assert!(
-        (m.strips[2].y - 109.0_f64.sqrt()).abs() < TOL,
+        (m.strips[2].y() - 109.0_f64.sqrt()).abs() < TOL,
         "{:?}",
         m.strips[2]
     );
@@ -311,15 +311,15 @@ fn cpm_v2_is_east_north_at_the_reference_position_for_vehicles_too() {
     let m = measure_object(&o, &s).unwrap();
     assert_close(position(&m), Vector2::new(3.0, 4.0));
     // zAngle 90: counter-clockwise from east = north.
-    assert!((m.heading.centre_rad - FRAC_PI_2).abs() < 1e-9);
-    assert!((m.strips[2].y - 2.5).abs() < TOL);
+    assert!((m.heading.theta() - FRAC_PI_2).abs() < 1e-9);
+    assert!((m.strips[2].y() - 2.5).abs() < TOL);
     assert_eq!(m.time_offset_s, -0.05);
     assert!((m.footprint.length.mid_m() - 4.0).abs() < TOL);
     // Without zAngle the heading comes from the polar velocity direction (180 = west).
     let m = measure_object(&ObjectView { yaw_deg: None, ..o }, &s).unwrap();
     assert!(m.fallbacks.object_yaw);
     assert!(
-        (m.heading.centre_rad.abs() - PI).abs() < 1e-9,
+        (m.heading.theta().abs() - PI).abs() < 1e-9,
         "{:?}",
         m.heading
     );
@@ -355,7 +355,7 @@ fn confidences_become_hard_bounds_by_the_configured_scale() {
     });
     let m = measure_object(&o, &s).unwrap();
     for strip in &m.strips[..2] {
-        assert!((strip.r - 3.0).abs() < 1e-4, "{strip:?}");
-        assert!(strip.r >= 3.0);
+        assert!((strip.r() - 3.0).abs() < 1e-4, "{strip:?}");
+        assert!(strip.r() >= 3.0);
     }
 }

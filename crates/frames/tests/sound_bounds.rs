@@ -11,13 +11,13 @@
 
 use std::f64::consts::PI;
 
-use nalgebra::{Rotation2, Vector2, Vector3};
+use nalgebra::{DVector, Rotation2, Vector2, Vector3};
 use proptest::prelude::*;
 use v2xgw_frames::geodesy::{ecef_to_enu_rotation, ecef_to_geodetic, geodetic_to_ecef};
 use v2xgw_frames::{
     heading_deg_from_yaw_rad, measure_object, measure_object_along, offset_signs,
-    station_measurement, Geodetic, LocalTangentFrame, Measurement, ObjectRefPoint, ObjectView,
-    PositionConfidence, SenderFrame, StationBounds, StationPose, StationType, StripAxes,
+    station_observation, Geodetic, LocalTangentFrame, ObjectRefPoint, ObjectView, Observation,
+    PositionConfidence, SenderFrame, StationBounds, StationPose, StationType, Strip, StripAxes,
 };
 use v2xgw_its::{Measured, ObjectFrame, ObjectVelocity};
 
@@ -331,12 +331,17 @@ fn v2_report(o: &Object, n: &Noise, polar: bool) -> ObjectView {
     }
 }
 
-fn assert_contains(m: &Measurement, x: &Vector3<f64>, yaw: Option<f64>, o: &Object) {
+/// `|h x - y| - r` of a strip at the state `x` (non-positive inside).
+fn excess(strip: &Strip, x: &Vector3<f64>) -> f64 {
+    strip.excess(&DVector::from_column_slice(x.as_slice()))
+}
+
+fn assert_contains(m: &Observation, x: &Vector3<f64>, yaw: Option<f64>, o: &Object) {
     for (i, s) in m.strips.iter().enumerate() {
         assert!(
-            s.excess(x) <= 1e-9,
+            excess(s, x) <= 1e-9,
             "strip {i} misses the truth by {} m: {s:?} x={x:?}",
-            s.excess(x)
+            excess(s, x)
         );
     }
     if let Some(yaw) = yaw {
@@ -462,7 +467,7 @@ proptest! {
     fn station_strips_contain_the_true_box_centre(w in world()) {
         let f = frame();
         let s = SenderFrame::resolve(&w.reported, &f, &bounds()).unwrap();
-        let m = station_measurement(&s, StripAxes::Sender).unwrap();
+        let m = station_observation(&s, StripAxes::Sender).unwrap();
         // True centre: half the true length (the reported one is off by up to size_error_m)
         // behind the true reference point along the true heading; RSUs have none.
         let behind = if w.rsu { 0.0 } else { 0.5 * w.true_length_m };
@@ -476,7 +481,7 @@ proptest! {
         };
         let (x, yaw) = truth(&w, &o, true);
         for (i, strip) in m.strips.iter().enumerate() {
-            prop_assert!(strip.excess(&x) <= 1e-9, "strip {} {:?} x={:?}", i, strip, x);
+            prop_assert!(excess(strip, &x) <= 1e-9, "strip {} {:?} x={:?}", i, strip, x);
         }
         if !w.rsu {
             prop_assert!(m.heading.contains(yaw));
@@ -492,11 +497,11 @@ proptest! {
         let report = v1_report(&w, &o, &n);
         let tight = measure_object_along(&report, &s, StripAxes::Sender).unwrap();
         let aabb = measure_object_along(&report, &s, StripAxes::EastNorth).unwrap();
-        let (re, rn) = (aabb.strips[0].r, aabb.strips[1].r);
+        let (re, rn) = (aabb.strips[0].r(), aabb.strips[1].r());
         for strip in &tight.strips[..2] {
             // The box's extent along h_i.
-            let box_support = re * strip.h[0].abs() + rn * strip.h[1].abs();
-            prop_assert!(strip.r <= box_support + 1e-9, "{:?} vs box {} {}", strip, re, rn);
+            let box_support = re * strip.h()[0].abs() + rn * strip.h()[1].abs();
+            prop_assert!(strip.r() <= box_support + 1e-9, "{:?} vs box {} {}", strip, re, rn);
         }
     }
 
@@ -539,9 +544,9 @@ proptest! {
 }
 
 /// Area of the parallelogram cut out by the two position strips, m^2.
-fn area(m: &Measurement) -> f64 {
-    let (a, b) = (m.strips[0], m.strips[1]);
-    4.0 * a.r * b.r / (a.h[0] * b.h[1] - a.h[1] * b.h[0]).abs()
+fn area(m: &Observation) -> f64 {
+    let (a, b) = (&m.strips[0], &m.strips[1]);
+    4.0 * a.r() * b.r() / (a.h()[0] * b.h()[1] - a.h()[1] * b.h()[0]).abs()
 }
 
 /// A CPM v1 object at the sender's reference point with only its distances available.
@@ -599,10 +604,10 @@ fn rotated_vehicle_strips_are_strictly_narrower_than_the_axis_aligned_box() {
     let tight = measure_object_along(&o, &s, StripAxes::Sender).unwrap();
     let aabb = measure_object_along(&o, &s, StripAxes::EastNorth).unwrap();
     for strip in &tight.strips[..2] {
-        assert!((strip.r - 2.0).abs() < 1e-9, "{strip:?}");
+        assert!((strip.r() - 2.0).abs() < 1e-9, "{strip:?}");
     }
     for strip in &aabb.strips[..2] {
-        assert!((strip.r - 2.0 * 2.0_f64.sqrt()).abs() < 1e-9, "{strip:?}");
+        assert!((strip.r() - 2.0 * 2.0_f64.sqrt()).abs() < 1e-9, "{strip:?}");
     }
     let ratio = area(&tight) / area(&aabb);
     assert!((ratio - 0.5).abs() < 1e-9, "area ratio {ratio}");
@@ -649,14 +654,14 @@ fn position_errors_at_the_ends_of_a_degenerate_ellipse_stay_inside() {
                         pose.heading_deg = Some(orient_deg);
                         pose.heading_confidence_deg = Some(0.0);
                         let s = SenderFrame::resolve(&pose, &f, &b).unwrap();
-                        let m = station_measurement(&s, StripAxes::Sender).unwrap();
+                        let m = station_observation(&s, StripAxes::Sender).unwrap();
                         let truth = f.enu_from_geodetic(&true_position);
                         for strip in &m.strips[..2] {
                             let x = Vector3::new(truth.x, truth.y, 0.0);
                             assert!(
-                                strip.excess(&x) <= 1e-9,
+                                excess(strip, &x) <= 1e-9,
                                 "misses by {} m at ({e}, {n}), orientation {orient_deg}: {strip:?}",
-                                strip.excess(&x)
+                                excess(strip, &x)
                             );
                         }
                     }

@@ -9,10 +9,7 @@ use crate::pipeline::tracks::TrackEntry;
 
 /// `z` in the ego frame.
 pub fn ego_zonotope(ego: &EgoPose, z: &Zonotope) -> Result<Zonotope, String> {
-    let (c, g) = ego
-        .to_ego(z.center(), z.generators())
-        .map_err(|e| e.to_string())?;
-    Zonotope::new(c, g).map_err(|e| e.to_string())
+    ego.to_ego(z).map_err(|e| e.to_string())
 }
 
 /// The published form of a state set in the ego frame.
