@@ -51,7 +51,7 @@ struct Unit {
 
 /// Counts for `--summary`.
 #[derive(Default)]
-struct Summary {
+struct DecodeSummary {
     frames: u64,
     decoded: BTreeMap<String, u64>,
     stations: BTreeMap<u32, u64>,
@@ -63,7 +63,7 @@ struct Summary {
 pub fn run(args: &Args) -> anyhow::Result<bool> {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
-    let mut summary = Summary::default();
+    let mut summary = DecodeSummary::default();
     for file in &args.files {
         for unit in read_units(file)? {
             let record = record(args, &unit, &mut summary);
@@ -98,7 +98,7 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
 }
 
 /// The output record of one unit, counted into `summary`.
-fn record(args: &Args, unit: &Unit, summary: &mut Summary) -> Value {
+fn record(args: &Args, unit: &Unit, summary: &mut DecodeSummary) -> Value {
     summary.frames += 1;
     let mut record = unit.origin.clone();
     let bytes = match &unit.bytes {
@@ -133,7 +133,7 @@ fn record(args: &Args, unit: &Unit, summary: &mut Summary) -> Value {
     }
 }
 
-fn skip(mut record: Value, summary: &mut Summary, reason: &str) -> Value {
+fn skip(mut record: Value, summary: &mut DecodeSummary, reason: &str) -> Value {
     *summary.skipped.entry(reason.to_owned()).or_default() += 1;
     record["skipped"] = Value::from(reason);
     record
@@ -141,7 +141,7 @@ fn skip(mut record: Value, summary: &mut Summary, reason: &str) -> Value {
 
 fn reject(
     mut record: Value,
-    summary: &mut Summary,
+    summary: &mut DecodeSummary,
     layer: &str,
     kind: &str,
     detail: Value,
@@ -154,7 +154,7 @@ fn reject(
     record
 }
 
-fn reject_link(record: Value, summary: &mut Summary, e: &LinkError) -> Value {
+fn reject_link(record: Value, summary: &mut DecodeSummary, e: &LinkError) -> Value {
     let mut record = reject(
         record,
         summary,
@@ -166,7 +166,7 @@ fn reject_link(record: Value, summary: &mut Summary, e: &LinkError) -> Value {
     record
 }
 
-fn reject_facilities(record: Value, summary: &mut Summary, e: &DecodeError) -> Value {
+fn reject_facilities(record: Value, summary: &mut DecodeSummary, e: &DecodeError) -> Value {
     reject(
         record,
         summary,

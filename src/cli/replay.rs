@@ -72,7 +72,7 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
         .with_context(|| format!("opening {destination}"))?;
     let progress = progress_bar(frames.len() as u64);
     let pacer = Pacer::new(args.speed, frames.first());
-    let mut summary = Summary::default();
+    let mut summary = ReplaySummary::default();
     for frame in &frames {
         pacer.wait_for(frame);
         match pipeline.ingest_frame(frame) {
@@ -109,7 +109,7 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
 
 /// Counts of the replay itself.
 #[derive(Default)]
-struct Summary {
+struct ReplaySummary {
     frames_not_obu: u64,
     publications: u64,
     objects: u64,
@@ -118,7 +118,7 @@ struct Summary {
 fn write(
     sink: &mut NdjsonSink,
     publication: &Publication,
-    summary: &mut Summary,
+    summary: &mut ReplaySummary,
 ) -> anyhow::Result<()> {
     summary.publications += 1;
     for object in &publication.objects {

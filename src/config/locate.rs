@@ -9,7 +9,7 @@ use toml::Spanned;
 
 /// One step of a dotted key path: a table key or an index into an array (`inputs[0]`).
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Segment {
+pub enum PathSegment {
     /// A table key.
     Key(String),
     /// An index into an array (0-based).
@@ -18,20 +18,20 @@ pub enum Segment {
 
 /// A dotted key path such as `inputs[0].bind` (empty for the whole document).
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct KeyPath(pub Vec<Segment>);
+pub struct KeyPath(pub Vec<PathSegment>);
 
 impl KeyPath {
     /// This path extended by the table key `key`.
     pub fn key(&self, key: &str) -> Self {
         let mut segments = self.0.clone();
-        segments.push(Segment::Key(key.to_owned()));
+        segments.push(PathSegment::Key(key.to_owned()));
         Self(segments)
     }
 
     /// This path extended by the array index `index`.
     pub fn index(&self, index: usize) -> Self {
         let mut segments = self.0.clone();
-        segments.push(Segment::Index(index));
+        segments.push(PathSegment::Index(index));
         Self(segments)
     }
 }
@@ -40,9 +40,9 @@ impl fmt::Display for KeyPath {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for (i, segment) in self.0.iter().enumerate() {
             match segment {
-                Segment::Key(key) if i == 0 => write!(f, "{key}")?,
-                Segment::Key(key) => write!(f, ".{key}")?,
-                Segment::Index(index) => write!(f, "[{index}]")?,
+                PathSegment::Key(key) if i == 0 => write!(f, "{key}")?,
+                PathSegment::Key(key) => write!(f, ".{key}")?,
+                PathSegment::Index(index) => write!(f, "[{index}]")?,
             }
         }
         Ok(())
@@ -169,8 +169,8 @@ fn walk<'d, 'i>(
     let mut array = None;
     for segment in &path.0 {
         let next = match (segment, table, array) {
-            (Segment::Key(key), Some(t), _) => t.get(key.as_str()),
-            (Segment::Index(index), _, Some(a)) => {
+            (PathSegment::Key(key), Some(t), _) => t.get(key.as_str()),
+            (PathSegment::Index(index), _, Some(a)) => {
                 let a: &toml::de::DeArray<'_> = a;
                 a.get(*index)
             }

@@ -23,7 +23,7 @@ pub struct Config {
     /// `StationBounds`); `<name>` is `default` or a frames `StationType` name.
     pub station_types: BTreeMap<String, StationBounds>,
     /// `[object_classes.<name>]`: motion bounds (process noise) per road-user class.
-    pub object_classes: BTreeMap<String, ObjectClass>,
+    pub object_classes: BTreeMap<String, ClassBounds>,
     /// `[tracking]`: track life cycle and message time limits.
     pub tracking: Tracking,
     /// `[outputs]`: where fused objects go.
@@ -135,7 +135,7 @@ fn framing_over_udp<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Framin
 /// the names, no serde): the daemon maps these onto it.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ObjectClass {
+pub struct ClassBounds {
     /// Bound on |d speed / dt|, m/s^2 (0..=20).
     pub max_acceleration_mps2: f64,
     /// Bound on |d heading / dt|, rad/s (0..=10).

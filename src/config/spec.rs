@@ -7,7 +7,7 @@ use std::fmt;
 
 use v2xgw_codec::link::Framing;
 
-use super::locate::{KeyPath, Segment};
+use super::locate::{KeyPath, PathSegment};
 
 /// What a key's value must be.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -578,10 +578,10 @@ fn matches(pattern: &str, path: &KeyPath) -> bool {
             None => (part, false),
         };
         match segments.next() {
-            Some(Segment::Key(key)) if name == "*" || key == name => {}
+            Some(PathSegment::Key(key)) if name == "*" || key == name => {}
             _ => return false,
         }
-        if indexed && !matches!(segments.next(), Some(Segment::Index(_))) {
+        if indexed && !matches!(segments.next(), Some(PathSegment::Index(_))) {
             return false;
         }
     }

@@ -7,7 +7,7 @@ use std::net::{IpAddr, SocketAddr};
 use v2xgw_frames::{StationBounds, StationType};
 
 use super::locate::KeyPath;
-use super::schema::{Config, Ego, Input, ObjectClass, Origin, Outputs, PoseSource, Tracking};
+use super::schema::{ClassBounds, Config, Ego, Input, Origin, Outputs, PoseSource, Tracking};
 use super::spec;
 
 /// One value problem, by key path; [`super::load`] adds the line and column.
@@ -336,7 +336,7 @@ fn station_types(c: &mut Checker, path: &KeyPath, types: &BTreeMap<String, Stati
     }
 }
 
-fn object_classes(c: &mut Checker, path: &KeyPath, classes: &BTreeMap<String, ObjectClass>) {
+fn object_classes(c: &mut Checker, path: &KeyPath, classes: &BTreeMap<String, ClassBounds>) {
     if classes.is_empty() {
         c.against_spec(path.clone(), "no object class");
     }
@@ -375,11 +375,11 @@ fn object_classes(c: &mut Checker, path: &KeyPath, classes: &BTreeMap<String, Ob
 fn bounds_every_class(
     c: &mut Checker,
     path: &KeyPath,
-    catch_all: &ObjectClass,
-    classes: &BTreeMap<String, ObjectClass>,
+    catch_all: &ClassBounds,
+    classes: &BTreeMap<String, ClassBounds>,
     reason: fn(&str) -> String,
 ) {
-    type Field = fn(&ObjectClass) -> f64;
+    type Field = fn(&ClassBounds) -> f64;
     let fields: [(&str, Field); 2] = [
         ("max_acceleration_mps2", |c| c.max_acceleration_mps2),
         ("max_turn_rate_radps", |c| c.max_turn_rate_radps),

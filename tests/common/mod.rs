@@ -9,6 +9,7 @@ use serde_json::Value;
 use v2xgw_codec::link::capture::{frame_payload, read_capture, C2P_UDP_PORT};
 use v2xgw_codec::link::{c2p, parse_datagram, Framing};
 use v2xgw_estimator::Zonotope;
+use v2xgw_frames::yaw_rad_from_heading_deg;
 use v2xgw_sim::truth::{read_ndjson, TruthRoadUser, TruthStep};
 
 /// What a run of the binary printed.
@@ -113,18 +114,13 @@ pub trait TruthGeometry {
     fn to_ego(&self, p: &DVector<f64>) -> DVector<f64>;
 }
 
-/// Yaw of a true road user's heading, rad counter-clockwise from east.
-fn yaw_rad(user: &TruthRoadUser) -> f64 {
-    (90.0 - user.heading_deg).to_radians()
-}
-
 impl TruthGeometry for TruthRoadUser {
     fn state(&self) -> DVector<f64> {
         DVector::from_vec(vec![self.east_m, self.north_m, self.speed_mps])
     }
 
     fn corners(&self) -> Vec<DVector<f64>> {
-        let (s, c) = yaw_rad(self).sin_cos();
+        let (s, c) = yaw_rad_from_heading_deg(self.heading_deg).sin_cos();
         let (l, w) = (self.length_m / 2.0, self.width_m / 2.0);
         [(1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0)]
             .iter()
@@ -138,7 +134,7 @@ impl TruthGeometry for TruthRoadUser {
     }
 
     fn to_ego(&self, p: &DVector<f64>) -> DVector<f64> {
-        let (s, c) = yaw_rad(self).sin_cos();
+        let (s, c) = yaw_rad_from_heading_deg(self.heading_deg).sin_cos();
         let (de, dn) = (p[0] - self.east_m, p[1] - self.north_m);
         let mut out = p.clone();
         out[0] = c * de + s * dn;

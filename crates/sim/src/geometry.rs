@@ -16,9 +16,9 @@
 
 use anyhow::Context;
 use nalgebra::{Matrix2, Rotation2, Vector2, Vector3};
-use v2xgw_frames::{heading_deg_from_yaw_rad, Geodetic, LocalTangentFrame, StationType};
+use v2xgw_frames::{heading_deg_from_yaw_rad, wrap_360, Geodetic, LocalTangentFrame, StationType};
 
-use super::motion::{wrap_360, MotionState};
+use super::motion::MotionState;
 
 /// A station's true pose, in the forms the inverse conventions need.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -275,7 +275,7 @@ pub fn simulate(scenario: &Scenario, seed: u64) -> anyhow::Result<Simulation> {
             let geometry = &geometries[index];
             let station_type = scenario.station_type(station);
             let mut messages: Vec<(ItsMessage, u16, Vec<TruthObject>)> = Vec::new();
-            let origin = messages::Origin {
+            let origin = messages::Originator {
                 station_id: station.station_id,
                 station_type,
                 timestamp_its_ms: its_ms,

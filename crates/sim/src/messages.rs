@@ -23,7 +23,7 @@ const MESSAGE_ID_CPM: u8 = 14;
 
 /// Who sends a message and when it was generated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Origin {
+pub struct Originator {
     /// ETSI StationID.
     pub station_id: u32,
     /// Station type.
@@ -32,7 +32,7 @@ pub struct Origin {
     pub timestamp_its_ms: u64,
 }
 
-impl Origin {
+impl Originator {
     /// generationDeltaTime: TimestampIts mod 65536.
     pub fn generation_delta_time(&self) -> u16 {
         (self.timestamp_its_ms % 65_536) as u16
@@ -96,7 +96,11 @@ fn its_speed(s: Reported) -> anyhow::Result<its::Speed> {
 /// The CAM of a vehicle: basic container and high-frequency container. Acceleration, yaw
 /// rate and curvature (which the daemon does not bound) are the truth rounded to their units,
 /// with a confidence of at least one unit.
-pub fn cam(origin: &Origin, me: &SelfReport, motion: &MotionState) -> anyhow::Result<ItsMessage> {
+pub fn cam(
+    origin: &Originator,
+    me: &SelfReport,
+    motion: &MotionState,
+) -> anyhow::Result<ItsMessage> {
     let (heading, speed) = heading_speed(me)?;
     // LongitudinalAccelerationValue: 0.1 m/s^2, -160..160 (161 unavailable).
     let acceleration = (motion.acceleration_mps2 * 10.0)
@@ -253,7 +257,7 @@ fn v1_object(o: &ObjectReport) -> anyhow::Result<cpm1::PerceivedObject> {
 /// A CPM v1: management container, the originating vehicle container (vehicles), and the
 /// perceived objects (none: no container).
 pub fn cpm_v1(
-    origin: &Origin,
+    origin: &Originator,
     me: &SelfReport,
     objects: &[ObjectReport],
 ) -> anyhow::Result<ItsMessage> {
@@ -380,7 +384,7 @@ fn v2_object(o: &ObjectReport) -> anyhow::Result<cdd::PerceivedObject> {
 /// A CPM v2: management container (full reference time), the originating vehicle or RSU
 /// container, and the perceived object container (omitted without objects).
 pub fn cpm_v2(
-    origin: &Origin,
+    origin: &Originator,
     me: &SelfReport,
     objects: &[ObjectReport],
 ) -> anyhow::Result<ItsMessage> {

@@ -6,6 +6,8 @@
 //! integrated in closed form; turning ones in 1 ms steps with the heading at mid-step.
 //! Time is counted in whole milliseconds so that step times are exact.
 
+use v2xgw_frames::wrap_360;
+
 use super::scenario::{RoadUser, Segment};
 
 /// The true state of a road user at one instant.
@@ -110,16 +112,6 @@ fn advance(state: &mut MotionState, segment: &Segment, dt_ms: u64) {
         state.north_m += distance_m * h.cos();
         state.speed_mps = v1;
         state.heading_deg = wrap_360(state.heading_deg + segment.heading_rate_degps * dt);
-    }
-}
-
-/// An angle in degrees wrapped into [0, 360).
-pub fn wrap_360(angle_deg: f64) -> f64 {
-    let a = angle_deg.rem_euclid(360.0);
-    if a >= 360.0 {
-        0.0
-    } else {
-        a
     }
 }
 

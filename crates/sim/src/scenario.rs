@@ -17,7 +17,7 @@ pub struct Scenario {
     /// `[scenario]`: name, time line and seed.
     pub scenario: Timeline,
     /// `[origin]`: the geodetic origin of the local ENU frame the truth is given in.
-    pub origin: Origin,
+    pub origin: FrameOrigin,
     /// `[noise]`: how close to its bound a drawn error may come.
     pub noise: NoiseSettings,
     /// `[station_types.<name>]`: the daemon's hard-bound settings per sender type (the same
@@ -48,7 +48,7 @@ pub struct Timeline {
 /// `[origin]`: the ENU frame's origin.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Origin {
+pub struct FrameOrigin {
     /// WGS84 latitude, deg.
     pub latitude_deg: f64,
     /// WGS84 longitude, deg.
