@@ -31,15 +31,14 @@ use std::f64::consts::PI;
 use nalgebra::Vector2;
 use v2xgw_its::{ObjectRefPoint, ObjectVelocity, ObjectView};
 
-use crate::error::{finite, finite_opt, FramesError};
+use crate::error::{finite, FramesError};
 use crate::object::{
-    confidence_box, object_footprint, object_position, time_offset_s, ObjectParts, ReportedSize,
+    confidence_box, motion_heading, object_footprint, object_position, object_yaw, time_offset_s,
+    ObjectParts, ReportedSize,
 };
-use crate::pose::bound_or;
 use crate::relative::{RelativePosition, VelocityBound};
 use crate::sender::SenderFrame;
 use crate::strip::{Fallbacks, Observation, StripAxes};
-use v2xgw_estimator::HeadingInterval;
 
 /// Where a CPM v1 reference point lies on the object's box, in the object's axes (x along its
 /// yaw, y left), as multiples of half the length and half the width: `top` = +1 (front),
@@ -121,27 +120,13 @@ pub(crate) fn measure(
     // Yaw in the reporting frame and its bound. Without a yaw the heading interval is the
     // velocity direction (flagged), but the box itself may point anywhere (a reversing
     // car, a pedestrian stepping sideways): the reference-point offset turns freely.
-    let (yaw_rad, yaw_bound_rad, heading) =
-        match finite_opt("object.yaw_deg", object.yaw_deg.map(|m| m.value))? {
-            Some(a) => {
-                let (bound_deg, fell_back) = bound_or(
-                    "object.yaw_deg.confidence",
-                    object.yaw_deg.and_then(|m| m.confidence),
-                    b.confidence_scale,
-                    b.fallback_object_yaw_deg,
-                )?;
-                fallbacks.object_yaw_confidence = fell_back;
-                let (yaw, bound) = (a.to_radians(), bound_deg.to_radians());
-                let heading =
-                    sender.heading_in_enu(frame_local_yaw + yaw, frame_local_bound + bound);
-                (yaw, bound, heading)
-            }
-            None => {
-                fallbacks.object_yaw = true;
-                let h = velocity.map_or_else(HeadingInterval::unknown, |v| v.direction(sender));
-                (0.0, PI, h)
-            }
-        };
+    let (yaw_rad, yaw_bound_rad, heading) = match object_yaw(object, b, &mut fallbacks)? {
+        Some((yaw, bound)) => {
+            let heading = sender.heading_in_enu(frame_local_yaw + yaw, frame_local_bound + bound);
+            (yaw, bound, heading)
+        }
+        None => (0.0, PI, motion_heading(velocity, sender)),
+    };
 
     // Reported point -> box centre, in the object's axes: minus the point's offset.
     let (sx, sy) = offset_signs(object.reference_point);

@@ -30,15 +30,15 @@
 use nalgebra::Vector2;
 use v2xgw_its::{ObjectVelocity, ObjectView};
 
-use crate::error::{finite, finite_opt, non_negative, FramesError};
+use crate::error::{finite, non_negative, FramesError};
 use crate::object::{
-    confidence_box, object_footprint, object_position, time_offset_s, ObjectParts, ReportedSize,
+    confidence_box, motion_heading, object_footprint, object_position, object_yaw, time_offset_s,
+    ObjectParts, ReportedSize,
 };
 use crate::pose::bound_or;
 use crate::relative::{RelativePosition, VelocityBound};
 use crate::sender::SenderFrame;
 use crate::strip::{Fallbacks, Observation, StripAxes};
-use v2xgw_estimator::HeadingInterval;
 
 /// The measurement in ENU of a CPM v2 object (in [`v2xgw_its::ObjectFrame::EastNorthAtReference`]),
 /// position strips along `axes`.
@@ -68,21 +68,9 @@ pub(crate) fn measure(
     )?;
 
     let velocity = velocity(object, sender, &mut fallbacks)?;
-    let heading = match finite_opt("object.yaw_deg", object.yaw_deg.map(|m| m.value))? {
-        Some(a) => {
-            let (bound_deg, fell_back) = bound_or(
-                "object.yaw_deg.confidence",
-                object.yaw_deg.and_then(|m| m.confidence),
-                b.confidence_scale,
-                b.fallback_object_yaw_deg,
-            )?;
-            fallbacks.object_yaw_confidence = fell_back;
-            sender.heading_in_enu(a.to_radians(), bound_deg.to_radians())
-        }
-        None => {
-            fallbacks.object_yaw = true;
-            velocity.map_or_else(HeadingInterval::unknown, |v| v.direction(sender))
-        }
+    let heading = match object_yaw(object, b, &mut fallbacks)? {
+        Some((yaw, bound)) => sender.heading_in_enu(yaw, bound),
+        None => motion_heading(velocity, sender),
     };
 
     // The box centre itself is reported: no reference-point offset.

@@ -7,7 +7,7 @@ use v2xgw_estimator::{Footprint, LengthInterval};
 use v2xgw_its::{Measured, ObjectFrame, ObjectView};
 
 use crate::config::StationBounds;
-use crate::error::{finite, non_negative_opt, FramesError};
+use crate::error::{finite, finite_opt, non_negative_opt, FramesError};
 use crate::pose::bound_or;
 use crate::relative::{unknown_speed_strip, RelativePosition, VelocityBound};
 use crate::sender::SenderFrame;
@@ -56,6 +56,35 @@ pub(crate) fn object_position(
         bounds.fallback_object_distance_m,
     )?;
     Ok((d, half_m, fell_back))
+}
+
+/// The object's yaw in its reporting frame and the bound on its error, radians, with the yaw
+/// flags set; `None` (flagged) when the yaw is unavailable.
+pub(crate) fn object_yaw(
+    object: &ObjectView,
+    bounds: &StationBounds,
+    fallbacks: &mut Fallbacks,
+) -> Result<Option<(f64, f64)>, FramesError> {
+    let Some(yaw_deg) = finite_opt("object.yaw_deg", object.yaw_deg.map(|m| m.value))? else {
+        fallbacks.object_yaw = true;
+        return Ok(None);
+    };
+    let (bound_deg, fell_back) = bound_or(
+        "object.yaw_deg.confidence",
+        object.yaw_deg.and_then(|m| m.confidence),
+        bounds.confidence_scale,
+        bounds.fallback_object_yaw_deg,
+    )?;
+    fallbacks.object_yaw_confidence = fell_back;
+    Ok(Some((yaw_deg.to_radians(), bound_deg.to_radians())))
+}
+
+/// The heading of an object without a yaw: its direction of motion, or any heading.
+pub(crate) fn motion_heading(
+    velocity: Option<VelocityBound>,
+    sender: &SenderFrame,
+) -> HeadingInterval {
+    velocity.map_or_else(HeadingInterval::unknown, |v| v.direction(sender))
 }
 
 /// Measurement time minus the message's reference time, seconds.

@@ -368,30 +368,25 @@ pub fn object_report(
             confidence: c,
         })
     };
-    let x = draw(
-        exact.position_m[0],
-        distance,
-        units.position,
-        units.position_confidence,
-    )?;
-    let y = draw(
-        exact.position_m[1],
-        distance,
-        units.position,
-        units.position_confidence,
-    )?;
-    let vx = draw(
-        exact.velocity_mps[0],
-        speed,
-        units.velocity,
-        units.velocity_confidence,
-    )?;
-    let vy = draw(
-        exact.velocity_mps[1],
-        speed,
-        units.velocity,
-        units.velocity_confidence,
-    )?;
+    // In this order (x, y, vx, vy): the noise draws are a sequence.
+    let [x, y] = [0, 1].map(|i| {
+        draw(
+            exact.position_m[i],
+            distance,
+            units.position,
+            units.position_confidence,
+        )
+    });
+    let (x, y) = (x?, y?);
+    let [vx, vy] = [0, 1].map(|i| {
+        draw(
+            exact.velocity_mps[i],
+            speed,
+            units.velocity,
+            units.velocity_confidence,
+        )
+    });
+    let (vx, vy) = (vx?, vy?);
     let length = draw(
         size.length_m,
         dimension,

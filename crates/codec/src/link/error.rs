@@ -174,37 +174,34 @@ pub enum LinkError {
     },
 }
 
+/// `$body` with `$field` bound to that field (`layer` or `offset`, which every variant has) of
+/// whichever variant `$error` is.
+macro_rules! with_field {
+    ($error:expr, $field:ident => $body:expr) => {
+        match $error {
+            LinkError::Truncated { $field, .. }
+            | LinkError::BadVersion { $field, .. }
+            | LinkError::UnknownNextHeader { $field, .. }
+            | LinkError::UnknownHeaderType { $field, .. }
+            | LinkError::BadLength { $field, .. }
+            | LinkError::UnsupportedFrame { $field, .. }
+            | LinkError::NotGeoNetworking { $field, .. }
+            | LinkError::SecuredDecode { $field, .. }
+            | LinkError::UnsupportedSecuredContent { $field, .. }
+            | LinkError::Capture { $field, .. } => $body,
+        }
+    };
+}
+
 impl LinkError {
     /// The layer the error names.
     pub fn layer(&self) -> Layer {
-        match self {
-            LinkError::Truncated { layer, .. }
-            | LinkError::BadVersion { layer, .. }
-            | LinkError::UnknownNextHeader { layer, .. }
-            | LinkError::UnknownHeaderType { layer, .. }
-            | LinkError::BadLength { layer, .. }
-            | LinkError::UnsupportedFrame { layer, .. }
-            | LinkError::NotGeoNetworking { layer, .. }
-            | LinkError::SecuredDecode { layer, .. }
-            | LinkError::UnsupportedSecuredContent { layer, .. }
-            | LinkError::Capture { layer, .. } => *layer,
-        }
+        with_field!(self, layer => *layer)
     }
 
     /// The byte offset the error names, from the start of the parsed buffer.
     pub fn offset(&self) -> usize {
-        match self {
-            LinkError::Truncated { offset, .. }
-            | LinkError::BadVersion { offset, .. }
-            | LinkError::UnknownNextHeader { offset, .. }
-            | LinkError::UnknownHeaderType { offset, .. }
-            | LinkError::BadLength { offset, .. }
-            | LinkError::UnsupportedFrame { offset, .. }
-            | LinkError::NotGeoNetworking { offset, .. }
-            | LinkError::SecuredDecode { offset, .. }
-            | LinkError::UnsupportedSecuredContent { offset, .. }
-            | LinkError::Capture { offset, .. } => *offset,
-        }
+        with_field!(self, offset => *offset)
     }
 
     /// A stable, short name of the error's kind, for metrics and summaries.
@@ -230,18 +227,7 @@ impl LinkError {
     }
 
     fn offset_mut(&mut self) -> &mut usize {
-        match self {
-            LinkError::Truncated { offset, .. }
-            | LinkError::BadVersion { offset, .. }
-            | LinkError::UnknownNextHeader { offset, .. }
-            | LinkError::UnknownHeaderType { offset, .. }
-            | LinkError::BadLength { offset, .. }
-            | LinkError::UnsupportedFrame { offset, .. }
-            | LinkError::NotGeoNetworking { offset, .. }
-            | LinkError::SecuredDecode { offset, .. }
-            | LinkError::UnsupportedSecuredContent { offset, .. }
-            | LinkError::Capture { offset, .. } => offset,
-        }
+        with_field!(self, offset => offset)
     }
 }
 
