@@ -33,12 +33,12 @@ use v2xgw_its::{ObjectRefPoint, ObjectVelocity, ObjectView};
 
 use crate::error::{finite, FramesError};
 use crate::object::{
-    confidence_box, motion_heading, object_footprint, object_position, object_yaw, time_offset_s,
-    ObjectParts, ReportedSize,
+    confidence_box, motion_heading, object_footprint, object_position, object_yaw, ObjectParts,
+    ReportedSize,
 };
 use crate::relative::{RelativePosition, VelocityBound};
 use crate::sender::SenderFrame;
-use crate::strip::{Fallbacks, Observation, StripAxes};
+use crate::strip::Fallbacks;
 
 /// Where a CPM v1 reference point lies on the object's box, in the object's axes (x along its
 /// yaw, y left), as multiples of half the length and half the width: `top` = +1 (front),
@@ -68,13 +68,9 @@ pub fn offset_signs(point: ObjectRefPoint) -> (f64, f64) {
     }
 }
 
-/// The measurement in ENU of a CPM v1 object (in [`v2xgw_its::ObjectFrame::SenderReferencePoint`]),
-/// position strips along `axes`.
-pub(crate) fn measure(
-    object: &ObjectView,
-    sender: &SenderFrame,
-    axes: StripAxes,
-) -> Result<Observation, FramesError> {
+/// What a CPM v1 object (in [`v2xgw_its::ObjectFrame::SenderReferencePoint`]) says, in ENU,
+/// before its strips are computed.
+pub(crate) fn parts(object: &ObjectView, sender: &SenderFrame) -> Result<ObjectParts, FramesError> {
     let b = &sender.bounds;
     let mut fallbacks = sender.fallbacks;
     let (d, offset_half_m, fell_back) = object_position(object, b)?;
@@ -144,15 +140,13 @@ pub(crate) fn measure(
         yaw_rad,
         yaw_bound_rad,
     };
-    ObjectParts {
+    Ok(ObjectParts {
         position,
         velocity,
         heading,
         footprint,
-        time_offset_s: time_offset_s(object),
         fallbacks,
-    }
-    .measurement(sender, axes)
+    })
 }
 
 /// Ground velocity bound in the sender's local east/north axes, or `None` when the speeds

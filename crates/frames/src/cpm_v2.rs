@@ -32,21 +32,17 @@ use v2xgw_its::{ObjectVelocity, ObjectView};
 
 use crate::error::{finite, non_negative, FramesError};
 use crate::object::{
-    confidence_box, motion_heading, object_footprint, object_position, object_yaw, time_offset_s,
-    ObjectParts, ReportedSize,
+    confidence_box, motion_heading, object_footprint, object_position, object_yaw, ObjectParts,
+    ReportedSize,
 };
 use crate::pose::bound_or;
 use crate::relative::{RelativePosition, VelocityBound};
 use crate::sender::SenderFrame;
-use crate::strip::{Fallbacks, Observation, StripAxes};
+use crate::strip::Fallbacks;
 
-/// The measurement in ENU of a CPM v2 object (in [`v2xgw_its::ObjectFrame::EastNorthAtReference`]),
-/// position strips along `axes`.
-pub(crate) fn measure(
-    object: &ObjectView,
-    sender: &SenderFrame,
-    axes: StripAxes,
-) -> Result<Observation, FramesError> {
+/// What a CPM v2 object (in [`v2xgw_its::ObjectFrame::EastNorthAtReference`]) says, in ENU,
+/// before its strips are computed.
+pub(crate) fn parts(object: &ObjectView, sender: &SenderFrame) -> Result<ObjectParts, FramesError> {
     let b = &sender.bounds;
     let mut fallbacks = sender.fallbacks;
     let (d, offset_half_m, fell_back) = object_position(object, b)?;
@@ -84,15 +80,13 @@ pub(crate) fn measure(
         yaw_rad: 0.0,
         yaw_bound_rad: 0.0,
     };
-    ObjectParts {
+    Ok(ObjectParts {
         position,
         velocity,
         heading,
         footprint,
-        time_offset_s: time_offset_s(object),
         fallbacks,
-    }
-    .measurement(sender, axes)
+    })
 }
 
 /// Ground velocity bound in the sender's local east/north axes, or `None` if absent.

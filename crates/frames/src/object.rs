@@ -30,10 +30,11 @@ pub fn measure_object_along(
     sender: &SenderFrame,
     axes: StripAxes,
 ) -> Result<Observation, FramesError> {
-    match object.frame {
-        ObjectFrame::SenderReferencePoint => crate::cpm_v1::measure(object, sender, axes),
-        ObjectFrame::EastNorthAtReference => crate::cpm_v2::measure(object, sender, axes),
-    }
+    let parts = match object.frame {
+        ObjectFrame::SenderReferencePoint => crate::cpm_v1::parts(object, sender)?,
+        ObjectFrame::EastNorthAtReference => crate::cpm_v2::parts(object, sender)?,
+    };
+    parts.measurement(sender, axes, time_offset_s(object))
 }
 
 /// The object's reported position (m, in its frame), the half-widths of its hard confidence
@@ -88,7 +89,7 @@ pub(crate) fn motion_heading(
 }
 
 /// Measurement time minus the message's reference time, seconds.
-pub(crate) fn time_offset_s(object: &ObjectView) -> f64 {
+fn time_offset_s(object: &ObjectView) -> f64 {
     f64::from(object.measurement_delta_ms) / 1000.0
 }
 
@@ -190,8 +191,6 @@ pub(crate) struct ObjectParts {
     pub heading: HeadingInterval,
     /// Its footprint.
     pub footprint: Footprint,
-    /// Measurement time minus the message's reference time, seconds.
-    pub time_offset_s: f64,
     /// Inputs that fell back.
     pub fallbacks: Fallbacks,
 }
@@ -203,6 +202,7 @@ impl ObjectParts {
         &self,
         sender: &SenderFrame,
         axes: StripAxes,
+        time_offset_s: f64,
     ) -> Result<Observation, FramesError> {
         let [s1, s2] = self.position.strips(sender, axes)?;
         let speed = match self.velocity {
@@ -213,7 +213,7 @@ impl ObjectParts {
             strips: [s1, s2, speed],
             heading: self.heading,
             footprint: self.footprint,
-            time_offset_s: self.time_offset_s,
+            time_offset_s,
             fallbacks: self.fallbacks,
         }
         .checked()
