@@ -34,7 +34,6 @@ use v2xgw_its::{ObjectRefPoint, ObjectVelocity, ObjectView};
 use crate::error::{finite, FramesError};
 use crate::object::{
     confidence_box, motion_heading, object_footprint, object_position, object_yaw, ObjectParts,
-    ReportedSize,
 };
 use crate::relative::{RelativePosition, VelocityBound};
 use crate::sender::SenderFrame;
@@ -91,20 +90,7 @@ pub(crate) fn parts(object: &ObjectView, sender: &SenderFrame) -> Result<ObjectP
     };
 
     // Footprint: dimension 2 is the length, dimension 1 the width (the view's reading).
-    let footprint = object_footprint(
-        b,
-        ReportedSize::of(
-            "object.length_m",
-            "object.length_m.confidence",
-            object.length_m,
-        ),
-        ReportedSize::of(
-            "object.width_m",
-            "object.width_m.confidence",
-            object.width_m,
-        ),
-        &mut fallbacks,
-    )?;
+    let footprint = object_footprint(b, object, &mut fallbacks)?;
     let velocity = velocity(
         object,
         sender,

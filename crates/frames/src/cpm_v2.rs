@@ -33,7 +33,6 @@ use v2xgw_its::{ObjectVelocity, ObjectView};
 use crate::error::{finite, non_negative, FramesError};
 use crate::object::{
     confidence_box, motion_heading, object_footprint, object_position, object_yaw, ObjectParts,
-    ReportedSize,
 };
 use crate::pose::bound_or;
 use crate::relative::{RelativePosition, VelocityBound};
@@ -48,20 +47,7 @@ pub(crate) fn parts(object: &ObjectView, sender: &SenderFrame) -> Result<ObjectP
     let (d, offset_half_m, fell_back) = object_position(object, b)?;
     fallbacks.object_distance_confidence = fell_back;
     // objectDimensionX is the length, objectDimensionY the width (the view's reading).
-    let footprint = object_footprint(
-        b,
-        ReportedSize::of(
-            "object.length_m",
-            "object.length_m.confidence",
-            object.length_m,
-        ),
-        ReportedSize::of(
-            "object.width_m",
-            "object.width_m.confidence",
-            object.width_m,
-        ),
-        &mut fallbacks,
-    )?;
+    let footprint = object_footprint(b, object, &mut fallbacks)?;
 
     let velocity = velocity(object, sender, &mut fallbacks)?;
     let heading = match object_yaw(object, b, &mut fallbacks)? {

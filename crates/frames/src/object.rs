@@ -164,10 +164,19 @@ fn size_interval(
 /// The object's footprint from its reported length and width, setting the object size flags.
 pub(crate) fn object_footprint(
     bounds: &StationBounds,
-    length: ReportedSize,
-    width: ReportedSize,
+    object: &ObjectView,
     fallbacks: &mut Fallbacks,
 ) -> Result<Footprint, FramesError> {
+    let length = ReportedSize::of(
+        "object.length_m",
+        "object.length_m.confidence",
+        object.length_m,
+    );
+    let width = ReportedSize::of(
+        "object.width_m",
+        "object.width_m.confidence",
+        object.width_m,
+    );
     let scale = bounds.confidence_scale;
     let fallback_m = bounds.fallback_object_dimension_m;
     let (length, no_length, no_length_conf) =
