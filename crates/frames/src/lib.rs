@@ -1,17 +1,18 @@
 //! Station poses and perceived objects into the local ENU and ego frames, with hard bounds.
 //!
-//! `v2xgw-frames` takes the SI view of messages (`v2xgw-its`, no ASN.1 types) and turns what stations
-//! report into measurements the set-membership estimator can use without losing the guarantee:
-//! strips `|h_i x - y_i| <= r_i` on the state `x = [east_m, north_m, speed_mps]`, a heading
-//! interval and a footprint.
+//! `v2xgw-frames` takes the SI view of messages (`v2xgw-its`, no ASN.1 types) and turns what
+//! stations report into [`Observation`]s the set-membership estimator can use without losing
+//! the guarantee: strips `|h_i x - y_i| <= r_i` on the state `x = [east_m, north_m,
+//! speed_mps]`, a heading interval and a footprint, all of them the estimator's types.
 //!
 //! Pipeline for one CPM:
 //! 1. [`LocalTangentFrame::new`] once, at the configured or first-fix origin.
-//! 2. [`SenderFrame::resolve`] the sender's [`StationPose`] ([`StationPose::from_view`]) with its type's [`StationBounds`]
-//!    (from [`BoundsConfig::for_station`]).
+//! 2. [`SenderFrame::resolve`] the sender's [`StationPose`] ([`StationPose::from_view`]) with
+//!    its type's [`StationBounds`] (from [`BoundsConfig::for_station`]).
 //! 3. [`measure_object`] for each perceived object (the codec's [`ObjectView`], CPM v1 or v2);
 //!    [`station_observation`] for the sender itself (its box centre, from its CAM).
-//! 4. [`EgoPose::to_ego`] to express estimated sets in the ego frame (x forward, y left,
+//! 4. [`Observation::measurement_at`] for the estimator's track; [`EgoPose::to_ego`] to
+//!    express estimated sets in the ego frame (x forward, y left,
 //!    origin at the ego box centre).
 //!
 //! Conventions (each checked against the ASN.1 comments, quoted in the module that uses it):
