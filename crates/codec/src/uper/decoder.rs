@@ -490,6 +490,18 @@ impl<'a> FastDecoder<'a> {
     }
 }
 
+/// Decoder methods for string types the fast decoder refuses (rasn decodes them), each
+/// named by its type.
+macro_rules! refuse_strings {
+    ($($method:ident => $string:ident,)*) => {
+        $(
+            fn $method(&mut self, _: Tag, _: &Constraints) -> DecodeResult<types::$string> {
+                Err(unsure(stringify!($string)))
+            }
+        )*
+    };
+}
+
 impl<'a> rasn::Decoder for FastDecoder<'a> {
     type Ok = ();
     type Error = DecodeError;
@@ -637,30 +649,6 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         String::from_utf8(octets.into_owned()).map_err(|_| unsure("UTF8String not UTF-8"))
     }
 
-    fn decode_visible_string(
-        &mut self,
-        _: Tag,
-        _: &Constraints,
-    ) -> DecodeResult<types::VisibleString> {
-        Err(unsure("VisibleString"))
-    }
-
-    fn decode_general_string(
-        &mut self,
-        _: Tag,
-        _: &Constraints,
-    ) -> DecodeResult<types::GeneralString> {
-        Err(unsure("GeneralString"))
-    }
-
-    fn decode_graphic_string(
-        &mut self,
-        _: Tag,
-        _: &Constraints,
-    ) -> DecodeResult<types::GraphicString> {
-        Err(unsure("GraphicString"))
-    }
-
     fn decode_ia5_string(
         &mut self,
         _: Tag,
@@ -669,14 +657,6 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         // X.691 §30.5.4: all 128 characters fit 7 bits, so each is sent as its own value.
         let characters = self.characters(constraints, 7, Some)?;
         types::Ia5String::from_iso646_bytes(&characters).map_err(|_| unsure("IA5 character"))
-    }
-
-    fn decode_printable_string(
-        &mut self,
-        _: Tag,
-        _: &Constraints,
-    ) -> DecodeResult<types::PrintableString> {
-        Err(unsure("PrintableString"))
     }
 
     fn decode_numeric_string(
@@ -694,16 +674,14 @@ impl<'a> rasn::Decoder for FastDecoder<'a> {
         types::NumericString::from_bytes(&characters).map_err(|_| unsure("numeric character"))
     }
 
-    fn decode_teletex_string(
-        &mut self,
-        _: Tag,
-        _: &Constraints,
-    ) -> DecodeResult<types::TeletexString> {
-        Err(unsure("TeletexString"))
-    }
-
-    fn decode_bmp_string(&mut self, _: Tag, _: &Constraints) -> DecodeResult<types::BmpString> {
-        Err(unsure("BMPString"))
+    // Strings no ETSI module the codec reads uses: rasn decides them.
+    refuse_strings! {
+        decode_visible_string => VisibleString,
+        decode_general_string => GeneralString,
+        decode_graphic_string => GraphicString,
+        decode_printable_string => PrintableString,
+        decode_teletex_string => TeletexString,
+        decode_bmp_string => BmpString,
     }
 
     fn decode_explicit_prefix<D: Decode>(&mut self, tag: Tag) -> DecodeResult<D> {
