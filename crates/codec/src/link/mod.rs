@@ -101,8 +101,10 @@ impl FromStr for Framing {
             .copied()
             .find(|f| f.name() == s)
             .ok_or_else(|| {
+                let names: Vec<&str> = Framing::ALL.iter().map(|f| f.name()).collect();
                 format!(
-                    "unknown framing `{s}`; expected c2p, ethernet, gn, btp, facilities or auto"
+                    "unknown framing `{s}`; expected one of {}",
+                    names.join(", ")
                 )
             })
     }
