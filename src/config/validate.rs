@@ -308,9 +308,7 @@ fn station_types(c: &mut Checker, path: &KeyPath, types: &BTreeMap<String, Stati
             "missing required table: [station_types.default] bounds every type not listed",
         );
     }
-    let names: Vec<String> = std::iter::once("default".to_owned())
-        .chain(StationType::NAMED.iter().map(|t| t.name().to_owned()))
-        .collect();
+    let names = table_names();
     for (name, bounds) in types {
         let path = path.key(name);
         name_in(c, &path, name, &names, "a station type");
@@ -336,13 +334,19 @@ fn station_types(c: &mut Checker, path: &KeyPath, types: &BTreeMap<String, Stati
     }
 }
 
+/// The names a `[station_types.<name>]` or `[object_classes.<name>]` table may have:
+/// `default` and every station type's.
+fn table_names() -> Vec<String> {
+    std::iter::once("default".to_owned())
+        .chain(StationType::NAMED.iter().map(|t| t.name().to_owned()))
+        .collect()
+}
+
 fn object_classes(c: &mut Checker, path: &KeyPath, classes: &BTreeMap<String, ClassBounds>) {
     if classes.is_empty() {
         c.against_spec(path.clone(), "no object class");
     }
-    let names: Vec<String> = std::iter::once("default".to_owned())
-        .chain(StationType::NAMED.iter().map(|t| t.name().to_owned()))
-        .collect();
+    let names = table_names();
     for (name, class) in classes {
         let path = path.key(name);
         name_in(c, &path, name, &names, "an object class");
