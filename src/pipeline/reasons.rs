@@ -45,7 +45,7 @@ pub struct Rejection {
 impl Rejection {
     /// The counter label, `layer/kind`.
     pub fn label(&self) -> String {
-        format!("{}/{}", self.layer, self.kind)
+        self.to_string()
     }
 }
 
