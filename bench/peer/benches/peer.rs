@@ -7,28 +7,17 @@
 //! decodes them too, so the CPM v2 rows also show v2xgw with containers opaque (the generated
 //! type decoded by plain rasn).
 
+#[path = "../../../crates/codec/tests/common/shared.rs"]
+#[allow(dead_code)]
+mod shared;
+
 use std::hint::black_box;
-use std::path::PathBuf;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 
-fn bench_bytes(name: &str) -> Option<Vec<u8>> {
-    let dir = std::env::var_os("V2XGW_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    let path = dir.join("bench-messages").join(format!("{name}.hex"));
-    match std::fs::read_to_string(&path) {
-        Ok(text) => Some(hex::decode(text.trim()).expect("hex")),
-        Err(_) => {
-            eprintln!("SKIP: {} is absent", path.display());
-            None
-        }
-    }
-}
-
 fn peer(c: &mut Criterion) {
     for name in ["cam", "cpm1", "cpm2"] {
-        let Some(bytes) = bench_bytes(name) else {
+        let Some(bytes) = shared::bench_message(name) else {
             return;
         };
         assert!(v2xgw_codec::decode(&bytes).is_ok());

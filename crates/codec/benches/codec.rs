@@ -5,9 +5,12 @@
 //! `cargo bench -p v2xgw-codec`. The c-its-parser peer lives in `bench/peer` (outside the
 //! workspace: it takes minutes to build).
 
+#[path = "../tests/common/shared.rs"]
+#[allow(dead_code)]
+mod shared;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -43,23 +46,9 @@ fn allocations_of(f: impl FnOnce()) -> u64 {
     ALLOCATIONS.load(Ordering::Relaxed) - before
 }
 
-fn bench_bytes(name: &str) -> Option<Vec<u8>> {
-    let dir = std::env::var_os("V2XGW_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    let path = dir.join("bench-messages").join(format!("{name}.hex"));
-    match std::fs::read_to_string(&path) {
-        Ok(text) => Some(hex::decode(text.trim()).expect("bench message is hex")),
-        Err(_) => {
-            eprintln!("SKIP: {} is absent", path.display());
-            None
-        }
-    }
-}
-
 fn codec(c: &mut Criterion) {
     for name in ["cam", "cpm1", "cpm2"] {
-        let Some(bytes) = bench_bytes(name) else {
+        let Some(bytes) = shared::bench_message(name) else {
             return;
         };
         let message = decode(&bytes).expect("bench message decodes");

@@ -5,6 +5,10 @@
 //!
 //! `cargo bench -p v2xgw-codec --bench link`
 
+#[path = "../tests/common/shared.rs"]
+#[allow(dead_code)]
+mod shared;
+
 use std::hint::black_box;
 use std::path::PathBuf;
 
@@ -43,19 +47,14 @@ fn link(c: &mut Criterion) {
     });
     group.finish();
 
-    let shared = std::env::var_os("V2XGW_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"))
-        .join("real-data/captures/boslx-scapy-etsi-its_CAM_Recording.pcapng");
-    match std::fs::read(&shared) {
-        Ok(bytes) => {
-            let frames = read_capture(&bytes).expect("pcapng");
-            let secured = frames[0].data.clone();
-            c.bench_function("secured_gn_cam/link_parse", |b| {
-                b.iter(|| parse_datagram(Framing::Ethernet, black_box(&secured)))
-            });
-        }
-        Err(_) => eprintln!("SKIP secured frame: {} is absent", shared.display()),
+    if let Some(bytes) =
+        shared::shared_bytes("real-data/captures/boslx-scapy-etsi-its_CAM_Recording.pcapng")
+    {
+        let frames = read_capture(&bytes).expect("pcapng");
+        let secured = frames[0].data.clone();
+        c.bench_function("secured_gn_cam/link_parse", |b| {
+            b.iter(|| parse_datagram(Framing::Ethernet, black_box(&secured)))
+        });
     }
 }
 

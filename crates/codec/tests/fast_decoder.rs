@@ -30,11 +30,7 @@ fn fixtures() -> Vec<(String, Vec<u8>)> {
 fn bench_messages() -> Vec<(String, Vec<u8>)> {
     ["cam", "cpm1", "cpm2"]
         .iter()
-        .filter_map(|name| {
-            let path = common::shared_file(&format!("bench-messages/{name}.hex"))?;
-            let text = std::fs::read_to_string(path).unwrap();
-            Some((name.to_string(), hex::decode(text.trim()).unwrap()))
-        })
+        .filter_map(|name| Some((name.to_string(), common::bench_message(name)?)))
         .collect()
 }
 

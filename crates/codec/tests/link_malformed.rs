@@ -2,6 +2,8 @@
 //! truncation point of every frame of `fixtures/link/*.pcap` and of the shared captures, and
 //! single-field corruptions (wrong lengths, bad versions, unknown header types).
 
+mod common;
+
 use std::collections::HashSet;
 use std::path::PathBuf;
 
@@ -17,20 +19,11 @@ fn fixture_frames() -> Vec<(String, CapturedFrame)> {
         .collect();
     files.sort();
     assert!(files.len() >= 5, "fixtures in {}", dir.display());
-    let shared = std::env::var_os("V2XGW_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"))
-        .join("real-data/captures");
     for name in [
         "ms-van3t_sample_trace.pcapng",
         "boslx-scapy-etsi-its_CAM_Recording.pcapng",
     ] {
-        let path = shared.join(name);
-        if path.is_file() {
-            files.push(path);
-        } else {
-            eprintln!("SKIP: {} is absent (set V2XGW_SHARED)", path.display());
-        }
+        files.extend(common::shared_file(&format!("real-data/captures/{name}")));
     }
     files
         .iter()

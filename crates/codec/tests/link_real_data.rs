@@ -2,8 +2,9 @@
 //! goes capture -> Ethernet -> GeoNetworking (plain or secured) -> BTP -> facilities decode.
 //! Skips with a message when the shared folder is absent.
 
+mod common;
+
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 
 use v2xgw_codec::link::capture::{frame_datagram, read_capture, C2P_UDP_PORT, LINKTYPE_ETHERNET};
 use v2xgw_codec::link::geonet::common::HeaderType;
@@ -13,17 +14,7 @@ use v2xgw_codec::{decode_with_port, MessageType};
 
 /// The capture `name` under `shared/real-data/captures/`, or `None` after printing why.
 fn capture(name: &str) -> Option<Vec<u8>> {
-    let dir = std::env::var_os("V2XGW_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    let path = dir.join("real-data/captures").join(name);
-    match std::fs::read(&path) {
-        Ok(bytes) => Some(bytes),
-        Err(_) => {
-            eprintln!("SKIP: {} is absent (set V2XGW_SHARED)", path.display());
-            None
-        }
-    }
+    common::shared_bytes(&format!("real-data/captures/{name}"))
 }
 
 #[test]

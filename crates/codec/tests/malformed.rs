@@ -6,13 +6,6 @@ use proptest::prelude::*;
 use v2xgw_codec::header::port;
 use v2xgw_codec::{decode, decode_with_port, DecodeError, MessageType};
 
-/// The bench CAM (high- and low-frequency containers), if ../shared is present.
-fn bench(name: &str) -> Option<Vec<u8>> {
-    common::skip_without_shared()?;
-    let path = common::shared_file(&format!("bench-messages/{name}.hex"))?;
-    Some(hex::decode(std::fs::read_to_string(path).unwrap().trim()).unwrap())
-}
-
 /// Reads `width` bits at bit `offset` (MSB first).
 fn get_bits(bytes: &[u8], offset: usize, width: usize) -> u64 {
     (offset..offset + width).fold(0, |acc, bit| {
@@ -56,7 +49,7 @@ fn fixtures() -> Vec<(String, Vec<u8>)> {
 fn every_truncation_of_every_fixture_is_a_truncation_error() {
     let mut messages = fixtures();
     for name in ["cam", "cpm1", "cpm2"] {
-        messages.extend(bench(name).map(|bytes| (format!("bench {name}"), bytes)));
+        messages.extend(common::bench_message(name).map(|bytes| (format!("bench {name}"), bytes)));
     }
     assert!(messages.len() >= 11);
     for (name, bytes) in &messages {
@@ -78,7 +71,9 @@ fn a_cut_inside_the_header_names_the_header() {
 
 #[test]
 fn truncation_names_the_field_where_data_ran_out() {
-    let Some(bytes) = bench("cam") else { return };
+    let Some(bytes) = common::bench_message("cam") else {
+        return;
+    };
     let err = decode(&bytes[..12]).unwrap_err();
     let DecodeError::Truncated { message, field, .. } = &err else {
         panic!("{err:?}");
@@ -89,7 +84,7 @@ fn truncation_names_the_field_where_data_ran_out() {
 
 #[test]
 fn trailing_garbage_is_its_own_error() {
-    let Some(mut bytes) = bench("cam") else {
+    let Some(mut bytes) = common::bench_message("cam") else {
         return;
     };
     let len = bytes.len();
@@ -106,7 +101,7 @@ fn trailing_garbage_is_its_own_error() {
 
 #[test]
 fn wrong_versions_and_unknown_messages_are_named() {
-    let Some(mut bytes) = bench("cam") else {
+    let Some(mut bytes) = common::bench_message("cam") else {
         return;
     };
     bytes[0] = 3;
@@ -131,7 +126,9 @@ fn wrong_versions_and_unknown_messages_are_named() {
 
 #[test]
 fn a_btp_port_that_disagrees_with_the_header_is_a_port_mismatch() {
-    let Some(bytes) = bench("cam") else { return };
+    let Some(bytes) = common::bench_message("cam") else {
+        return;
+    };
     assert_eq!(
         decode_with_port(&bytes, Some(port::CPM)),
         Err(DecodeError::PortMismatch {
@@ -146,7 +143,7 @@ fn a_btp_port_that_disagrees_with_the_header_is_a_port_mismatch() {
 
 #[test]
 fn an_out_of_range_value_names_its_field() {
-    let Some(mut bytes) = bench("cam") else {
+    let Some(mut bytes) = common::bench_message("cam") else {
         return;
     };
     // UPER layout of the CAM up to semiMajorOrientation (HeadingValue 0..3601, 12 bits):

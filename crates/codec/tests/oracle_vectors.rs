@@ -200,7 +200,7 @@ fn fixture_vectors_match_asn1tools_both_ways() {
 
 #[test]
 fn bench_messages_match_asn1tools_both_ways() {
-    let Some(shared) = common::skip_without_shared() else {
+    let Some(shared) = common::shared_dir() else {
         return;
     };
     let files = hex_files(&shared.join("bench-messages"));

@@ -109,9 +109,6 @@ fn boslx_secured_cams_decode_from_the_signed_payload() {
 /// The two CPM v1 vectors of vanetza's tests, with the values its EXPECT_EQ lines assert.
 #[test]
 fn vanetza_cpm_v1_vectors_decode_to_vanetzas_values() {
-    if common::skip_without_shared().is_none() {
-        return;
-    }
     let Some(path) = common::shared_file("real-data/vectors/vanetza_cpm_tr103562_v1.hex") else {
         return;
     };
@@ -188,9 +185,6 @@ fn vanetza_cpm_v1_vectors_decode_to_vanetzas_values() {
 
 #[test]
 fn cam_protocol_version_1_is_rejected_by_name() {
-    if common::skip_without_shared().is_none() {
-        return;
-    }
     let Some(path) = common::shared_file("real-data/vectors/bastibl-its-g5-cam_sample_cam_v1.uper")
     else {
         return;
@@ -212,9 +206,6 @@ fn cam_protocol_version_1_is_rejected_by_name() {
 
 #[test]
 fn gcdc_version_1_cams_and_denms_are_unsupported_versions() {
-    if common::skip_without_shared().is_none() {
-        return;
-    }
     let Some(path) = common::shared_file(
         "real-data/vectors/alexvoronov-geonetworking_CoopItsTest_cam_denm_v1.hex",
     ) else {

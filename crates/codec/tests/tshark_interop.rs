@@ -6,6 +6,8 @@
 //!
 //! Skipped with a message when `tshark` is not installed (`.ci/run` installs it).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -321,14 +323,9 @@ fn udp_payload_offset(frame: &[u8]) -> usize {
 
 #[test]
 fn tshark_agrees_on_every_cam_of_the_ms_van3t_capture() {
-    let shared = std::env::var_os("V2XGW_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| repo("../shared"));
-    let pcap = shared.join("real-data/captures/ms-van3t_sample_trace.pcapng");
-    if !pcap.is_file() {
-        eprintln!("SKIP: {} is absent", pcap.display());
+    let Some(pcap) = common::shared_file("real-data/captures/ms-van3t_sample_trace.pcapng") else {
         return;
-    }
+    };
     let Some((frames, messages)) = compare_capture(&pcap, Framing::C2p) else {
         return;
     };

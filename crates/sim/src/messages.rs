@@ -79,18 +79,26 @@ fn heading_speed(me: &SelfReport) -> anyhow::Result<(Reported, Reported)> {
     ))
 }
 
+/// The ASN.1 `{value, confidence}` pair that `pair` builds from a reported value and
+/// confidence, each converted to its field's integer type (an error where it does not fit).
+fn with_confidence<V, C, P>(r: Reported, pair: impl FnOnce(V, C) -> P) -> anyhow::Result<P>
+where
+    V: TryFrom<i64, Error = std::num::TryFromIntError>,
+    C: TryFrom<i64, Error = std::num::TryFromIntError>,
+{
+    Ok(pair(V::try_from(r.value)?, C::try_from(r.confidence)?))
+}
+
 fn its_heading(h: Reported) -> anyhow::Result<its::Heading> {
-    Ok(its::Heading::new(
-        its::HeadingValue(u16::try_from(h.value)?),
-        its::HeadingConfidence(u8::try_from(h.confidence)?),
-    ))
+    with_confidence(h, |v, c| {
+        its::Heading::new(its::HeadingValue(v), its::HeadingConfidence(c))
+    })
 }
 
 fn its_speed(s: Reported) -> anyhow::Result<its::Speed> {
-    Ok(its::Speed::new(
-        its::SpeedValue(u16::try_from(s.value)?),
-        its::SpeedConfidence(u8::try_from(s.confidence)?),
-    ))
+    with_confidence(s, |v, c| {
+        its::Speed::new(its::SpeedValue(v), its::SpeedConfidence(c))
+    })
 }
 
 /// The CAM of a vehicle: basic container and high-frequency container. Acceleration, yaw
@@ -203,23 +211,26 @@ fn v1_class(class: StationType) -> cpm1::ObjectClassClass {
 }
 
 fn v1_object(o: &ObjectReport) -> anyhow::Result<cpm1::PerceivedObject> {
-    let distance = |r: Reported| -> anyhow::Result<_> {
-        Ok(cpm1::ObjectDistanceWithConfidence::new(
-            cpm1::DistanceValue(i32::try_from(r.value)?),
-            cpm1::DistanceConfidence(u8::try_from(r.confidence)?),
-        ))
+    let distance = |r: Reported| {
+        with_confidence(r, |v, c| {
+            cpm1::ObjectDistanceWithConfidence::new(
+                cpm1::DistanceValue(v),
+                cpm1::DistanceConfidence(c),
+            )
+        })
     };
-    let speed = |r: Reported| -> anyhow::Result<_> {
-        Ok(cpm1::SpeedExtended::new(
-            cpm1::SpeedValueExtended(i16::try_from(r.value)?),
-            its::SpeedConfidence(u8::try_from(r.confidence)?),
-        ))
+    let speed = |r: Reported| {
+        with_confidence(r, |v, c| {
+            cpm1::SpeedExtended::new(cpm1::SpeedValueExtended(v), its::SpeedConfidence(c))
+        })
     };
-    let dimension = |r: Reported| -> anyhow::Result<_> {
-        Ok(cpm1::ObjectDimension::new(
-            cpm1::ObjectDimensionValue(u16::try_from(r.value)?),
-            cpm1::ObjectDimensionConfidence(u8::try_from(r.confidence)?),
-        ))
+    let dimension = |r: Reported| {
+        with_confidence(r, |v, c| {
+            cpm1::ObjectDimension::new(
+                cpm1::ObjectDimensionValue(v),
+                cpm1::ObjectDimensionConfidence(c),
+            )
+        })
     };
     Ok(cpm1::PerceivedObject::new(
         cpm1::Identifier(u8::try_from(o.object_id)?),
@@ -236,10 +247,9 @@ fn v1_object(o: &ObjectReport) -> anyhow::Result<cpm1::PerceivedObject> {
         None,
         None,
         None,
-        Some(cpm1::CartesianAngle::new(
-            cpm1::CartesianAngleValue(u16::try_from(o.yaw.value)?),
-            cpm1::AngleConfidence(u8::try_from(o.yaw.confidence)?),
-        )),
+        Some(with_confidence(o.yaw, |v, c| {
+            cpm1::CartesianAngle::new(cpm1::CartesianAngleValue(v), cpm1::AngleConfidence(c))
+        })?),
         // planarObjectDimension1 is the width (across the yaw), dimension2 the length.
         Some(dimension(o.width)?),
         Some(dimension(o.length)?),
@@ -315,39 +325,61 @@ pub fn cpm_v1(
     ))))
 }
 
-/// CDD V2 classification of a road user of `class`: pedestrians as VRUs, the rest by their
-/// TrafficParticipantType (the StationType code).
+/// CDD V2 classification of a road user of `class`: vulnerable road users (and animals) by
+/// their VRU profile, vehicles by their TrafficParticipantType (the StationType code), which
+/// `vehicleSubClass` allows for unknown, passengerCar to tram, and agricultural only; any
+/// other type is sent as unknown. A moped goes as a motorcyclist of subprofile moped, which
+/// v2xgw reads as `motorcycle`.
 fn v2_class(class: StationType) -> cdd::ObjectClass {
+    use cdd::VruProfileAndSubprofile as Vru;
+    use StationType::*;
+    let vru = |profile| cdd::ObjectClass::vruSubClass(profile);
     match class {
-        StationType::Pedestrian => {
-            cdd::ObjectClass::vruSubClass(cdd::VruProfileAndSubprofile::pedestrian(
-                cdd::VruSubProfilePedestrian::ordinary_pedestrian,
-            ))
+        Pedestrian => vru(Vru::pedestrian(
+            cdd::VruSubProfilePedestrian::ordinary_pedestrian,
+        )),
+        Cyclist => vru(Vru::bicyclistAndLightVruVehicle(
+            cdd::VruSubProfileBicyclist::bicyclist,
+        )),
+        LightVruVehicle => vru(Vru::bicyclistAndLightVruVehicle(
+            cdd::VruSubProfileBicyclist::unavailable,
+        )),
+        Moped => vru(Vru::motorcyclist(cdd::VruSubProfileMotorcyclist::moped)),
+        Motorcycle => vru(Vru::motorcyclist(
+            cdd::VruSubProfileMotorcyclist::motorcycle,
+        )),
+        Animal => vru(Vru::animal(cdd::VruSubProfileAnimal::unavailable)),
+        PassengerCar | Bus | LightTruck | HeavyTruck | Trailer | SpecialVehicle | Tram
+        | Agricultural => {
+            cdd::ObjectClass::vehicleSubClass(cdd::TrafficParticipantType(class.code()))
         }
-        other => {
-            cdd::ObjectClass::vehicleSubClass(cdd::TrafficParticipantType(other.code().min(14)))
+        Unknown | RoadSideUnit | Other(_) => {
+            cdd::ObjectClass::vehicleSubClass(cdd::TrafficParticipantType(0))
         }
     }
 }
 
 fn v2_object(o: &ObjectReport) -> anyhow::Result<cdd::PerceivedObject> {
-    let coordinate = |r: Reported| -> anyhow::Result<_> {
-        Ok(cdd::CartesianCoordinateWithConfidence::new(
-            cdd::CartesianCoordinateLarge(i32::try_from(r.value)?),
-            cdd::CoordinateConfidence(u16::try_from(r.confidence)?),
-        ))
+    let coordinate = |r: Reported| {
+        with_confidence(r, |v, c| {
+            cdd::CartesianCoordinateWithConfidence::new(
+                cdd::CartesianCoordinateLarge(v),
+                cdd::CoordinateConfidence(c),
+            )
+        })
     };
-    let component = |r: Reported| -> anyhow::Result<_> {
-        Ok(cdd::VelocityComponent::new(
-            cdd::VelocityComponentValue(i16::try_from(r.value)?),
-            cdd::SpeedConfidence(u8::try_from(r.confidence)?),
-        ))
+    let component = |r: Reported| {
+        with_confidence(r, |v, c| {
+            cdd::VelocityComponent::new(cdd::VelocityComponentValue(v), cdd::SpeedConfidence(c))
+        })
     };
-    let dimension = |r: Reported| -> anyhow::Result<_> {
-        Ok(cdd::ObjectDimension::new(
-            cdd::ObjectDimensionValue(u16::try_from(r.value)?),
-            cdd::ObjectDimensionConfidence(u8::try_from(r.confidence)?),
-        ))
+    let dimension = |r: Reported| {
+        with_confidence(r, |v, c| {
+            cdd::ObjectDimension::new(
+                cdd::ObjectDimensionValue(v),
+                cdd::ObjectDimensionConfidence(c),
+            )
+        })
     };
     Ok(cdd::PerceivedObject::new(
         Some(cdd::Identifier2B(o.object_id)),
@@ -358,10 +390,9 @@ fn v2_object(o: &ObjectReport) -> anyhow::Result<cdd::PerceivedObject> {
         )),
         None,
         Some(cdd::EulerAnglesWithConfidence::new(
-            cdd::CartesianAngle::new(
-                cdd::CartesianAngleValue(u16::try_from(o.yaw.value)?),
-                cdd::AngleConfidence(u8::try_from(o.yaw.confidence)?),
-            ),
+            with_confidence(o.yaw, |v, c| {
+                cdd::CartesianAngle::new(cdd::CartesianAngleValue(v), cdd::AngleConfidence(c))
+            })?,
             None,
             None,
         )),
@@ -393,10 +424,9 @@ pub fn cpm_v2(
     } else {
         let (heading, _) = heading_speed(me)?;
         CpmContainer::OriginatingVehicleContainer(osc::OriginatingVehicleContainer::new(
-            cdd::Wgs84Angle::new(
-                cdd::Wgs84AngleValue(u16::try_from(heading.value)?),
-                cdd::Wgs84AngleConfidence(u8::try_from(heading.confidence)?),
-            ),
+            with_confidence(heading, |v, c| {
+                cdd::Wgs84Angle::new(cdd::Wgs84AngleValue(v), cdd::Wgs84AngleConfidence(c))
+            })?,
             None,
             None,
             None,

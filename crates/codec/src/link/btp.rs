@@ -3,7 +3,7 @@
 //! Both headers are 4 bytes: the destination port, then the source port (BTP-A, interactive)
 //! or the destination port info (BTP-B, non-interactive; 0 unless a port says otherwise).
 
-use super::error::{check_len, Layer, LinkError};
+use super::error::Layer;
 
 mod field {
     use core::ops::Range;
@@ -61,24 +61,12 @@ pub fn port_name(dst_port: u16) -> Option<&'static str> {
     })
 }
 
-/// A read/write view of a BTP header and its payload.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Packet<T: AsRef<[u8]>> {
-    buffer: T,
+buffer_view! {
+    /// A read/write view of a BTP header and its payload.
+    Packet, Layer::Btp, len = HEADER_LEN
 }
 
 impl<T: AsRef<[u8]>> Packet<T> {
-    /// Wraps a buffer without checking its length; accessors panic on a short buffer.
-    pub const fn new_unchecked(buffer: T) -> Packet<T> {
-        Packet { buffer }
-    }
-
-    /// Wraps a buffer, failing with [`LinkError::Truncated`] if it is shorter than the header.
-    pub fn new_checked(buffer: T) -> Result<Packet<T>, LinkError> {
-        check_len(Layer::Btp, buffer.as_ref(), HEADER_LEN)?;
-        Ok(Packet { buffer })
-    }
-
     /// The wrapped buffer.
     pub fn into_inner(self) -> T {
         self.buffer

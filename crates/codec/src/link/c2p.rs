@@ -7,7 +7,7 @@
 //! GNSS fix and nothing else. "Unavailable" sentinels become `None`.
 
 use super::btp::be16;
-use super::error::{check_len, Layer, LinkError};
+use super::error::{Layer, LinkError};
 use super::geonet::position::be32;
 
 mod field {
@@ -78,27 +78,12 @@ const SEMI_AXIS_UNAVAILABLE: u16 = 4095;
 const ALTITUDE_ACC_UNAVAILABLE: u16 = 65_535;
 const HEADING_SPEED_ACC_UNAVAILABLE: u16 = 127;
 
-/// A read/write view of a C2P record.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Packet<T: AsRef<[u8]>> {
-    buffer: T,
+buffer_view! {
+    /// A read/write view of a C2P record.
+    Packet, Layer::C2p, announced_after = 1
 }
 
 impl<T: AsRef<[u8]>> Packet<T> {
-    /// Wraps a buffer without checking its length; accessors panic on a short buffer.
-    pub const fn new_unchecked(buffer: T) -> Packet<T> {
-        Packet { buffer }
-    }
-
-    /// Wraps a buffer, failing with [`LinkError::Truncated`] if it is shorter than the header
-    /// of its record type (9 bytes for types this parser does not read).
-    pub fn new_checked(buffer: T) -> Result<Packet<T>, LinkError> {
-        check_len(Layer::C2p, buffer.as_ref(), 1)?;
-        let packet = Packet { buffer };
-        check_len(Layer::C2p, packet.buffer.as_ref(), packet.header_len())?;
-        Ok(packet)
-    }
-
     /// Version (high nibble of byte 0).
     pub fn version(&self) -> u8 {
         self.buffer.as_ref()[field::VERSION_TYPE] >> 4
@@ -109,7 +94,8 @@ impl<T: AsRef<[u8]>> Packet<T> {
         self.buffer.as_ref()[field::VERSION_TYPE] & 0x0f
     }
 
-    /// Header length of this record type, in bytes.
+    /// Header length of this record type, in bytes (9 for record types this parser does not
+    /// read).
     pub fn header_len(&self) -> usize {
         match self.record_type() {
             TYPE_DSRC_RX => DSRC_RX_HEADER_LEN,

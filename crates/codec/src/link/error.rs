@@ -1,58 +1,31 @@
 //! Typed errors of the link layers: every variant names the layer and the byte offset (from the
 //! start of the datagram or captured frame) where the problem was found.
 
-use std::fmt;
-
-/// One protocol layer between the UDP datagram (or captured frame) and the facilities PDU.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Layer {
-    /// Commsignia Capture Protocol record header.
-    C2p,
-    /// Radiotap capture header.
-    Radiotap,
-    /// IEEE 802.11 MAC header (and FCS).
-    Ieee80211,
-    /// LLC/SNAP header after the 802.11 MAC header.
-    LlcSnap,
-    /// Ethernet II header.
-    Ethernet,
-    /// GeoNetworking basic header.
-    GnBasic,
-    /// IEEE 1609.2 / TS 103 097 secured packet envelope.
-    GnSecured,
-    /// GeoNetworking common header.
-    GnCommon,
-    /// GeoNetworking extended header (SHB, TSB, GBC, ...).
-    GnExtended,
-    /// BTP-A or BTP-B header.
-    Btp,
-    /// Capture link layers (Linux cooked, IP, UDP) read with etherparse.
-    Capture,
-}
-
-impl Layer {
-    /// The short name used in logs, metrics and JSON ("gn_common", ...).
-    pub fn name(self) -> &'static str {
-        match self {
-            Layer::C2p => "c2p",
-            Layer::Radiotap => "radiotap",
-            Layer::Ieee80211 => "ieee80211",
-            Layer::LlcSnap => "llc_snap",
-            Layer::Ethernet => "ethernet",
-            Layer::GnBasic => "gn_basic",
-            Layer::GnSecured => "gn_secured",
-            Layer::GnCommon => "gn_common",
-            Layer::GnExtended => "gn_extended",
-            Layer::Btp => "btp",
-            Layer::Capture => "capture",
-        }
-    }
-}
-
-impl fmt::Display for Layer {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+named_enum! {
+    /// One protocol layer between the UDP datagram (or captured frame) and the facilities PDU.
+    pub enum Layer {
+        /// Commsignia Capture Protocol record header.
+        C2p = "c2p",
+        /// Radiotap capture header.
+        Radiotap = "radiotap",
+        /// IEEE 802.11 MAC header (and FCS).
+        Ieee80211 = "ieee80211",
+        /// LLC/SNAP header after the 802.11 MAC header.
+        LlcSnap = "llc_snap",
+        /// Ethernet II header.
+        Ethernet = "ethernet",
+        /// GeoNetworking basic header.
+        GnBasic = "gn_basic",
+        /// IEEE 1609.2 / TS 103 097 secured packet envelope.
+        GnSecured = "gn_secured",
+        /// GeoNetworking common header.
+        GnCommon = "gn_common",
+        /// GeoNetworking extended header (SHB, TSB, GBC, ...).
+        GnExtended = "gn_extended",
+        /// BTP-A or BTP-B header.
+        Btp = "btp",
+        /// Capture link layers (Linux cooked, IP, UDP) read with etherparse.
+        Capture = "capture",
     }
 }
 

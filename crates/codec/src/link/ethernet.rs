@@ -5,7 +5,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use super::btp::be16;
-use super::error::{check_len, Layer, LinkError};
+use super::error::{Layer, LinkError};
 
 mod field {
     use core::ops::Range;
@@ -78,24 +78,12 @@ impl<'de> serde::Deserialize<'de> for MacAddress {
     }
 }
 
-/// A read/write view of an Ethernet II frame.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Frame<T: AsRef<[u8]>> {
-    buffer: T,
+buffer_view! {
+    /// A read/write view of an Ethernet II frame.
+    Frame, Layer::Ethernet, len = HEADER_LEN
 }
 
 impl<T: AsRef<[u8]>> Frame<T> {
-    /// Wraps a buffer without checking its length; accessors panic on a short buffer.
-    pub const fn new_unchecked(buffer: T) -> Frame<T> {
-        Frame { buffer }
-    }
-
-    /// Wraps a buffer, failing with [`LinkError::Truncated`] if it is shorter than the header.
-    pub fn new_checked(buffer: T) -> Result<Frame<T>, LinkError> {
-        check_len(Layer::Ethernet, buffer.as_ref(), HEADER_LEN)?;
-        Ok(Frame { buffer })
-    }
-
     /// Destination address.
     pub fn destination(&self) -> MacAddress {
         MacAddress::from_slice(&self.buffer.as_ref()[field::DESTINATION])

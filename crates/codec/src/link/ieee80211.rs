@@ -49,27 +49,12 @@ pub enum FcsMode {
     Detect,
 }
 
-/// A read/write view of an 802.11 data or QoS data frame.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Frame<T: AsRef<[u8]>> {
-    buffer: T,
+buffer_view! {
+    /// A read/write view of an 802.11 data or QoS data frame.
+    Frame, Layer::Ieee80211, announced_after = 2
 }
 
 impl<T: AsRef<[u8]>> Frame<T> {
-    /// Wraps a buffer without checking its length; accessors panic on a short buffer.
-    pub const fn new_unchecked(buffer: T) -> Frame<T> {
-        Frame { buffer }
-    }
-
-    /// Wraps a buffer, failing with [`LinkError::Truncated`] if it is shorter than the header
-    /// its frame control announces (or than the frame control itself).
-    pub fn new_checked(buffer: T) -> Result<Frame<T>, LinkError> {
-        check_len(Layer::Ieee80211, buffer.as_ref(), 2)?;
-        let frame = Frame { buffer };
-        check_len(Layer::Ieee80211, frame.buffer.as_ref(), frame.header_len())?;
-        Ok(frame)
-    }
-
     /// Frame control byte 0 (protocol version, type, subtype).
     pub fn type_subtype(&self) -> u8 {
         self.buffer.as_ref()[field::FC_TYPE]

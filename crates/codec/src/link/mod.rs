@@ -9,6 +9,9 @@
 
 #![warn(missing_docs)]
 
+#[macro_use]
+mod view;
+
 pub mod btp;
 pub mod build;
 pub mod c2p;
@@ -19,47 +22,34 @@ pub mod geonet;
 pub mod ieee80211;
 pub mod radiotap;
 
-use std::fmt;
 use std::str::FromStr;
 
 pub use build::{build, BuildError};
 pub use error::{Layer, LinkError};
 
-/// How the bytes of one datagram (or captured frame) are framed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Framing {
-    /// C2P record, then 802.11 + LLC/SNAP, GN, BTP, PDU (Commsignia, UDP 7943).
-    C2p,
-    /// Ethernet II (EtherType 0x8947), GN, BTP, PDU (Vanetza's UDP link).
-    Ethernet,
-    /// GN, BTP, PDU.
-    Gn,
-    /// BTP-B header, PDU (ROS etsi_its_messages).
-    Btp,
-    /// The facilities PDU alone.
-    Facilities,
-    /// Detected per datagram by [`detect_framing`].
-    Auto,
-    /// An 802.11 data frame + LLC/SNAP (capture link type 105), FCS detected.
-    Ieee80211,
-    /// Radiotap, then an 802.11 frame (capture link type 127).
-    Radiotap,
+named_enum! {
+    /// How the bytes of one datagram (or captured frame) are framed.
+    pub enum Framing {
+        /// C2P record, then 802.11 + LLC/SNAP, GN, BTP, PDU (Commsignia, UDP 7943).
+        C2p = "c2p",
+        /// Ethernet II (EtherType 0x8947), GN, BTP, PDU (Vanetza's UDP link).
+        Ethernet = "ethernet",
+        /// GN, BTP, PDU.
+        Gn = "gn",
+        /// BTP-B header, PDU (ROS etsi_its_messages).
+        Btp = "btp",
+        /// The facilities PDU alone.
+        Facilities = "facilities",
+        /// Detected per datagram by [`detect_framing`].
+        Auto = "auto",
+        /// An 802.11 data frame + LLC/SNAP (capture link type 105), FCS detected.
+        Ieee80211 = "ieee80211",
+        /// Radiotap, then an 802.11 frame (capture link type 127).
+        Radiotap = "radiotap",
+    }
 }
 
 impl Framing {
-    /// Every framing.
-    pub const ALL: &'static [Framing] = &[
-        Framing::C2p,
-        Framing::Ethernet,
-        Framing::Gn,
-        Framing::Btp,
-        Framing::Facilities,
-        Framing::Auto,
-        Framing::Ieee80211,
-        Framing::Radiotap,
-    ];
-
     /// The framings a UDP datagram from an OBU or a V2X stack comes in (`docs/obu-link.md`),
     /// and `Auto` to detect them: what a daemon input may be configured with. Bare 802.11 and
     /// radiotap frames come only from captures, whose link type names them.
@@ -71,26 +61,6 @@ impl Framing {
         Framing::Facilities,
         Framing::Auto,
     ];
-
-    /// The configuration name ("c2p", "ethernet", ...), also its serde name.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Framing::C2p => "c2p",
-            Framing::Ethernet => "ethernet",
-            Framing::Gn => "gn",
-            Framing::Btp => "btp",
-            Framing::Facilities => "facilities",
-            Framing::Auto => "auto",
-            Framing::Ieee80211 => "ieee80211",
-            Framing::Radiotap => "radiotap",
-        }
-    }
-}
-
-impl fmt::Display for Framing {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
 }
 
 impl FromStr for Framing {

@@ -22,18 +22,12 @@ const PRESENT_EXT: u32 = 1 << 31;
 /// Flags bit: the frame includes the FCS.
 const FLAGS_FCS: u8 = 0x10;
 
-/// A read view of a radiotap header.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Header<T: AsRef<[u8]>> {
-    buffer: T,
+buffer_view! {
+    /// A read view of a radiotap header.
+    Header, checked_by_hand
 }
 
 impl<T: AsRef<[u8]>> Header<T> {
-    /// Wraps a buffer without checking its length; accessors panic on a short buffer.
-    pub const fn new_unchecked(buffer: T) -> Header<T> {
-        Header { buffer }
-    }
-
     /// Wraps a buffer, failing if it is shorter than 8 bytes or than the length field, or if
     /// the length field is below 8.
     pub fn new_checked(buffer: T) -> Result<Header<T>, LinkError> {

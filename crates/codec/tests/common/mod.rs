@@ -1,35 +1,8 @@
 //! Helpers shared by the codec's integration tests.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
-
-/// `../shared` beside the repository (or `$V2XGW_SHARED`), if it is there.
-pub fn shared_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("V2XGW_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    dir.is_dir().then_some(dir)
-}
-
-/// The file `relative` under the shared folder, or `None` after printing why the test skips.
-pub fn shared_file(relative: &str) -> Option<PathBuf> {
-    let path = shared_dir()?.join(relative);
-    if path.is_file() {
-        Some(path)
-    } else {
-        eprintln!("SKIP: {} is absent", path.display());
-        None
-    }
-}
-
-/// Prints the skip message for a missing shared folder.
-pub fn skip_without_shared() -> Option<PathBuf> {
-    let dir = shared_dir();
-    if dir.is_none() {
-        eprintln!("SKIP: ../shared is absent (set V2XGW_SHARED to its path)");
-    }
-    dir
-}
+mod shared;
+pub use shared::*;
 
 /// One row of a `*.extracted-uper.tsv` file.
 pub struct TsvRow {
@@ -45,7 +18,6 @@ pub struct TsvRow {
 
 /// The rows of a `*.extracted-uper.tsv` file under `real-data/vectors/`.
 pub fn tsv_rows(name: &str) -> Option<Vec<TsvRow>> {
-    skip_without_shared()?;
     let path = shared_file(&format!("real-data/vectors/{name}"))?;
     let text = std::fs::read_to_string(path).expect("readable TSV");
     Some(

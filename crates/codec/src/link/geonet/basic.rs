@@ -1,7 +1,7 @@
 //! GeoNetworking basic header (EN 302 636-4-1 clause 9.6), 4 bytes:
 //! version << 4 | next header, reserved, lifetime (multiplier << 2 | base), remaining hop limit.
 
-use crate::link::error::{check_len, Layer, LinkError};
+use crate::link::error::{Layer, LinkError};
 
 mod field {
     pub const VERSION_NH: usize = 0;
@@ -16,24 +16,12 @@ pub const HEADER_LEN: usize = 4;
 /// The GeoNetworking protocol version this parser reads (EN 302 636-4-1 V1.3.1 onwards).
 pub const VERSION: u8 = 1;
 
-/// A read/write view of a basic header.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Packet<T: AsRef<[u8]>> {
-    buffer: T,
+buffer_view! {
+    /// A read/write view of a basic header.
+    Packet, Layer::GnBasic, len = HEADER_LEN
 }
 
 impl<T: AsRef<[u8]>> Packet<T> {
-    /// Wraps a buffer without checking its length; accessors panic on a short buffer.
-    pub const fn new_unchecked(buffer: T) -> Packet<T> {
-        Packet { buffer }
-    }
-
-    /// Wraps a buffer, failing with [`LinkError::Truncated`] if it is shorter than the header.
-    pub fn new_checked(buffer: T) -> Result<Packet<T>, LinkError> {
-        check_len(Layer::GnBasic, buffer.as_ref(), HEADER_LEN)?;
-        Ok(Packet { buffer })
-    }
-
     /// Version (high nibble of byte 0).
     pub fn version(&self) -> u8 {
         self.buffer.as_ref()[field::VERSION_NH] >> 4

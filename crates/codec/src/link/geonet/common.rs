@@ -2,7 +2,7 @@
 //! header type << 4 | subtype, traffic class, flags, payload length, max hop limit, reserved.
 
 use crate::link::btp::be16;
-use crate::link::error::{check_len, Layer, LinkError};
+use crate::link::error::{Layer, LinkError};
 
 mod field {
     use core::ops::Range;
@@ -24,24 +24,12 @@ pub const PAYLOAD_LENGTH_OFFSET: usize = field::PL.start;
 /// The flags bit saying the station is mobile.
 pub const FLAG_MOBILE: u8 = 0x80;
 
-/// A read/write view of a common header.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Packet<T: AsRef<[u8]>> {
-    buffer: T,
+buffer_view! {
+    /// A read/write view of a common header.
+    Packet, Layer::GnCommon, len = HEADER_LEN
 }
 
 impl<T: AsRef<[u8]>> Packet<T> {
-    /// Wraps a buffer without checking its length; accessors panic on a short buffer.
-    pub const fn new_unchecked(buffer: T) -> Packet<T> {
-        Packet { buffer }
-    }
-
-    /// Wraps a buffer, failing with [`LinkError::Truncated`] if it is shorter than the header.
-    pub fn new_checked(buffer: T) -> Result<Packet<T>, LinkError> {
-        check_len(Layer::GnCommon, buffer.as_ref(), HEADER_LEN)?;
-        Ok(Packet { buffer })
-    }
-
     /// Next header (high nibble of byte 0): 0 any, 1 BTP-A, 2 BTP-B, 3 IPv6.
     pub fn next_header(&self) -> u8 {
         self.buffer.as_ref()[field::NH] >> 4
