@@ -79,26 +79,40 @@ fn heading_speed(me: &SelfReport) -> anyhow::Result<(Reported, Reported)> {
     ))
 }
 
-/// The ASN.1 `{value, confidence}` pair that `pair` builds from a reported value and
-/// confidence, each converted to its field's integer type (an error where it does not fit).
-fn with_confidence<V, C, P>(r: Reported, pair: impl FnOnce(V, C) -> P) -> anyhow::Result<P>
-where
-    V: TryFrom<i64, Error = std::num::TryFromIntError>,
-    C: TryFrom<i64, Error = std::num::TryFromIntError>,
-{
-    Ok(pair(V::try_from(r.value)?, C::try_from(r.confidence)?))
+/// An ASN.1 `{value, confidence}` pair made from a [`Reported`] one, each integer converted
+/// to its field's type (an error where it does not fit).
+trait FromReported: Sized {
+    fn from_reported(r: Reported) -> anyhow::Result<Self>;
 }
 
-fn its_heading(h: Reported) -> anyhow::Result<its::Heading> {
-    with_confidence(h, |v, c| {
-        its::Heading::new(its::HeadingValue(v), its::HeadingConfidence(c))
-    })
+/// Implements [`FromReported`] for each `Pair => Value, Confidence;`.
+macro_rules! from_reported {
+    ($($pair:ty => $value:path, $confidence:path;)+) => {$(
+        impl FromReported for $pair {
+            fn from_reported(r: Reported) -> anyhow::Result<Self> {
+                Ok(<$pair>::new($value(r.value.try_into()?), $confidence(r.confidence.try_into()?)))
+            }
+        }
+    )+};
 }
 
-fn its_speed(s: Reported) -> anyhow::Result<its::Speed> {
-    with_confidence(s, |v, c| {
-        its::Speed::new(its::SpeedValue(v), its::SpeedConfidence(c))
-    })
+from_reported! {
+    its::Heading => its::HeadingValue, its::HeadingConfidence;
+    its::Speed => its::SpeedValue, its::SpeedConfidence;
+    cpm1::ObjectDistanceWithConfidence => cpm1::DistanceValue, cpm1::DistanceConfidence;
+    cpm1::SpeedExtended => cpm1::SpeedValueExtended, its::SpeedConfidence;
+    cpm1::ObjectDimension => cpm1::ObjectDimensionValue, cpm1::ObjectDimensionConfidence;
+    cpm1::CartesianAngle => cpm1::CartesianAngleValue, cpm1::AngleConfidence;
+    cdd::CartesianCoordinateWithConfidence => cdd::CartesianCoordinateLarge, cdd::CoordinateConfidence;
+    cdd::VelocityComponent => cdd::VelocityComponentValue, cdd::SpeedConfidence;
+    cdd::ObjectDimension => cdd::ObjectDimensionValue, cdd::ObjectDimensionConfidence;
+    cdd::CartesianAngle => cdd::CartesianAngleValue, cdd::AngleConfidence;
+    cdd::Wgs84Angle => cdd::Wgs84AngleValue, cdd::Wgs84AngleConfidence;
+}
+
+/// The pair of type `T` (inferred where it is used) for a reported one.
+fn reported<T: FromReported>(r: Reported) -> anyhow::Result<T> {
+    T::from_reported(r)
 }
 
 /// The CAM of a vehicle: basic container and high-frequency container. Acceleration, yaw
@@ -126,8 +140,8 @@ pub fn cam(
         0
     };
     let high_frequency = cam::BasicVehicleContainerHighFrequency::new(
-        its_heading(heading)?,
-        its_speed(speed)?,
+        reported(heading)?,
+        reported(speed)?,
         its::DriveDirection::forward,
         its::VehicleLength::new(
             its::VehicleLengthValue(me.length.context("a vehicle report without length")?),
@@ -211,48 +225,25 @@ fn v1_class(class: StationType) -> cpm1::ObjectClassClass {
 }
 
 fn v1_object(o: &ObjectReport) -> anyhow::Result<cpm1::PerceivedObject> {
-    let distance = |r: Reported| {
-        with_confidence(r, |v, c| {
-            cpm1::ObjectDistanceWithConfidence::new(
-                cpm1::DistanceValue(v),
-                cpm1::DistanceConfidence(c),
-            )
-        })
-    };
-    let speed = |r: Reported| {
-        with_confidence(r, |v, c| {
-            cpm1::SpeedExtended::new(cpm1::SpeedValueExtended(v), its::SpeedConfidence(c))
-        })
-    };
-    let dimension = |r: Reported| {
-        with_confidence(r, |v, c| {
-            cpm1::ObjectDimension::new(
-                cpm1::ObjectDimensionValue(v),
-                cpm1::ObjectDimensionConfidence(c),
-            )
-        })
-    };
     Ok(cpm1::PerceivedObject::new(
         cpm1::Identifier(u8::try_from(o.object_id)?),
         None,
         cpm1::TimeOfMeasurement(0),
         None,
         cpm1::ObjectConfidence(90),
-        distance(o.x)?,
-        distance(o.y)?,
+        reported(o.x)?,
+        reported(o.y)?,
         None,
-        speed(o.vx)?,
-        speed(o.vy)?,
-        None,
-        None,
+        reported(o.vx)?,
+        reported(o.vy)?,
         None,
         None,
-        Some(with_confidence(o.yaw, |v, c| {
-            cpm1::CartesianAngle::new(cpm1::CartesianAngleValue(v), cpm1::AngleConfidence(c))
-        })?),
+        None,
+        None,
+        Some(reported(o.yaw)?),
         // planarObjectDimension1 is the width (across the yaw), dimension2 the length.
-        Some(dimension(o.width)?),
-        Some(dimension(o.length)?),
+        Some(reported(o.width)?),
+        Some(reported(o.length)?),
         None,
         cpm1::ObjectRefPoint(0),
         None,
@@ -277,8 +268,8 @@ pub fn cpm_v1(
         let (heading, speed) = heading_speed(me)?;
         Some(cpm1::StationDataContainer::originatingVehicleContainer(
             cpm1::OriginatingVehicleContainer::new(
-                its_heading(heading)?,
-                its_speed(speed)?,
+                reported(heading)?,
+                reported(speed)?,
                 None,
                 its::DriveDirection::forward,
                 None,
@@ -360,39 +351,16 @@ fn v2_class(class: StationType) -> cdd::ObjectClass {
 }
 
 fn v2_object(o: &ObjectReport) -> anyhow::Result<cdd::PerceivedObject> {
-    let coordinate = |r: Reported| {
-        with_confidence(r, |v, c| {
-            cdd::CartesianCoordinateWithConfidence::new(
-                cdd::CartesianCoordinateLarge(v),
-                cdd::CoordinateConfidence(c),
-            )
-        })
-    };
-    let component = |r: Reported| {
-        with_confidence(r, |v, c| {
-            cdd::VelocityComponent::new(cdd::VelocityComponentValue(v), cdd::SpeedConfidence(c))
-        })
-    };
-    let dimension = |r: Reported| {
-        with_confidence(r, |v, c| {
-            cdd::ObjectDimension::new(
-                cdd::ObjectDimensionValue(v),
-                cdd::ObjectDimensionConfidence(c),
-            )
-        })
-    };
     Ok(cdd::PerceivedObject::new(
         Some(cdd::Identifier2B(o.object_id)),
         cdd::DeltaTimeMilliSecondSigned(0),
-        cdd::CartesianPosition3dWithConfidence::new(coordinate(o.x)?, coordinate(o.y)?, None),
+        cdd::CartesianPosition3dWithConfidence::new(reported(o.x)?, reported(o.y)?, None),
         Some(cdd::Velocity3dWithConfidence::cartesianVelocity(
-            cdd::VelocityCartesian::new(component(o.vx)?, component(o.vy)?, None),
+            cdd::VelocityCartesian::new(reported(o.vx)?, reported(o.vy)?, None),
         )),
         None,
         Some(cdd::EulerAnglesWithConfidence::new(
-            with_confidence(o.yaw, |v, c| {
-                cdd::CartesianAngle::new(cdd::CartesianAngleValue(v), cdd::AngleConfidence(c))
-            })?,
+            reported(o.yaw)?,
             None,
             None,
         )),
@@ -400,8 +368,8 @@ fn v2_object(o: &ObjectReport) -> anyhow::Result<cdd::PerceivedObject> {
         None,
         None,
         // objectDimensionY is the width, objectDimensionX the length (along the zAngle).
-        Some(dimension(o.width)?),
-        Some(dimension(o.length)?),
+        Some(reported(o.width)?),
+        Some(reported(o.length)?),
         None,
         None,
         None,
@@ -424,9 +392,7 @@ pub fn cpm_v2(
     } else {
         let (heading, _) = heading_speed(me)?;
         CpmContainer::OriginatingVehicleContainer(osc::OriginatingVehicleContainer::new(
-            with_confidence(heading, |v, c| {
-                cdd::Wgs84Angle::new(cdd::Wgs84AngleValue(v), cdd::Wgs84AngleConfidence(c))
-            })?,
+            reported(heading)?,
             None,
             None,
             None,
