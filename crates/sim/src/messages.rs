@@ -39,36 +39,25 @@ impl Originator {
     }
 }
 
-fn its_reference_position(me: &SelfReport) -> its::ReferencePosition {
-    its::ReferencePosition::new(
-        its::Latitude(me.latitude),
-        its::Longitude(me.longitude),
-        its::PosConfidenceEllipse::new(
-            its::SemiAxisLength(me.semi_major),
-            its::SemiAxisLength(me.semi_minor),
-            its::HeadingValue(me.semi_major_orientation),
-        ),
-        its::Altitude::new(
-            its::AltitudeValue(me.altitude),
-            its::AltitudeConfidence::alt_001_00,
-        ),
-    )
-}
-
-fn cdd_reference_position(me: &SelfReport) -> cdd::ReferencePosition {
-    cdd::ReferencePosition::new(
-        cdd::Latitude(me.latitude),
-        cdd::Longitude(me.longitude),
-        cdd::PosConfidenceEllipse::new(
-            cdd::SemiAxisLength(me.semi_major),
-            cdd::SemiAxisLength(me.semi_minor),
-            cdd::HeadingValue(me.semi_major_orientation),
-        ),
-        cdd::Altitude::new(
-            cdd::AltitudeValue(me.altitude),
-            cdd::AltitudeConfidence::alt_001_00,
-        ),
-    )
+/// The `ReferencePosition` of a self report in ASN.1 module `$m`: ITS-Container v2 (`its`)
+/// and CDD v2 (`cdd`) define it alike, as distinct types.
+macro_rules! reference_position {
+    ($m:ident, $me:expr) => {{
+        let me: &SelfReport = $me;
+        $m::ReferencePosition::new(
+            $m::Latitude(me.latitude),
+            $m::Longitude(me.longitude),
+            $m::PosConfidenceEllipse::new(
+                $m::SemiAxisLength(me.semi_major),
+                $m::SemiAxisLength(me.semi_minor),
+                $m::HeadingValue(me.semi_major_orientation),
+            ),
+            $m::Altitude::new(
+                $m::AltitudeValue(me.altitude),
+                $m::AltitudeConfidence::alt_001_00,
+            ),
+        )
+    }};
 }
 
 /// A vehicle's heading and speed, which a vehicle's self report always has.
@@ -172,7 +161,7 @@ pub fn cam(
     let parameters = cam::CamParameters::new(
         cam::BasicContainer::new(
             its::StationType(origin.station_type.code()),
-            its_reference_position(me),
+            reference_position!(its, me),
         ),
         cam::HighFrequencyContainer::basicVehicleContainerHighFrequency(high_frequency),
         None,
@@ -299,7 +288,7 @@ pub fn cpm_v1(
         cpm1::CpmManagementContainer::new(
             its::StationType(origin.station_type.code()),
             None,
-            its_reference_position(me),
+            reference_position!(its, me),
         ),
         station_data,
         None,
@@ -419,7 +408,7 @@ pub fn cpm_v2(
         ),
         management: pdu2::ManagementContainer::new(
             cdd::TimestampIts(origin.timestamp_its_ms),
-            cdd_reference_position(me),
+            reference_position!(cdd, me),
             None,
             None,
         ),
