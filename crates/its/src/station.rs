@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 /// Defines [`StationType`], its named types in code order and their names, from one list.
 macro_rules! station_types {
-    ($($(#[$doc:meta])* $variant:ident = $name:literal,)*) => {
+    ($($variant:ident = $code:literal, $name:literal;)*) => {
         /// The kind of ITS station that sent a message, or the class of a perceived vehicle.
         ///
         /// Codes 0..15 are named (12 light VRU vehicle, 13 animal and 14 agricultural are CDD
@@ -14,7 +14,7 @@ macro_rules! station_types {
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
         #[serde(rename_all = "snake_case")]
         pub enum StationType {
-            $($(#[$doc])* $variant,)*
+            $(#[doc = concat!("Code ", $code, ": `", $name, "`.")] $variant,)*
             /// A reserved code (16..255).
             Other(u8),
         }
@@ -26,42 +26,36 @@ macro_rules! station_types {
             /// The snake_case names of [`StationType::NAMED`], in the same order.
             const NAMES: [&'static str; 16] = [$($name,)*];
         }
+
+        // The list is in code order: a variant's index in NAMED is its code.
+        const _: () = {
+            let mut index = 0;
+            $(
+                assert!($code == index, "station_types! must list the codes in order");
+                index += 1;
+            )*
+            let _ = index;
+        };
     };
 }
 
 station_types! {
-    /// 0.
-    Unknown = "unknown",
-    /// 1.
-    Pedestrian = "pedestrian",
-    /// 2.
-    Cyclist = "cyclist",
-    /// 3.
-    Moped = "moped",
-    /// 4.
-    Motorcycle = "motorcycle",
-    /// 5.
-    PassengerCar = "passenger_car",
-    /// 6.
-    Bus = "bus",
-    /// 7.
-    LightTruck = "light_truck",
-    /// 8.
-    HeavyTruck = "heavy_truck",
-    /// 9.
-    Trailer = "trailer",
-    /// 10.
-    SpecialVehicle = "special_vehicle",
-    /// 11.
-    Tram = "tram",
-    /// 12: light VRU vehicle.
-    LightVruVehicle = "light_vru_vehicle",
-    /// 13: animal.
-    Animal = "animal",
-    /// 14: agricultural vehicle.
-    Agricultural = "agricultural",
-    /// 15: road-side unit.
-    RoadSideUnit = "road_side_unit",
+    Unknown = 0, "unknown";
+    Pedestrian = 1, "pedestrian";
+    Cyclist = 2, "cyclist";
+    Moped = 3, "moped";
+    Motorcycle = 4, "motorcycle";
+    PassengerCar = 5, "passenger_car";
+    Bus = 6, "bus";
+    LightTruck = 7, "light_truck";
+    HeavyTruck = 8, "heavy_truck";
+    Trailer = 9, "trailer";
+    SpecialVehicle = 10, "special_vehicle";
+    Tram = 11, "tram";
+    LightVruVehicle = 12, "light_vru_vehicle";
+    Animal = 13, "animal";
+    Agricultural = 14, "agricultural";
+    RoadSideUnit = 15, "road_side_unit";
 }
 
 impl StationType {
