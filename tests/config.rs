@@ -131,8 +131,8 @@ fn an_unknown_table_is_an_unknown_key_of_the_document() {
         rejected("unknown-table", &text),
         format!(
             "FILE:{line}:{column}: key `metric`: unknown key (did you mean `metrics`?); \
-             allowed: `ego`, `origin`, `inputs`, `station_types`, `object_classes`, \
-             `tracking`, `outputs`, `metrics`, `log`\n"
+             allowed: `ego`, `origin`, `inputs`, `station_types`, `cpm_conventions`, \
+             `object_classes`, `tracking`, `outputs`, `metrics`, `log`\n"
         )
     );
 }

@@ -24,8 +24,9 @@ use v2xgw_codec::link::Framing;
 use v2xgw_codec::view::{self, GenerationTime, MessageView, ObjectFrame};
 use v2xgw_codec::{decode_with_port, encode, MessageType};
 use v2xgw_frames::{
-    measure_object, station_observation, yaw_rad_from_heading_deg, Geodetic, LocalTangentFrame,
-    Observation, SenderFrame, StationBounds, StationPose, StationType, StripAxes,
+    measure_object, station_observation, yaw_rad_from_heading_deg, CpmConventions, Geodetic,
+    LocalTangentFrame, Observation, SenderFrame, StationBounds, StationPose, StationType,
+    StripAxes,
 };
 
 const SCENARIO: &str = "config/scenarios/occluded_crossing.toml";
@@ -558,7 +559,7 @@ fn every_cam_and_cpm_object_maps_to_strips_that_contain_the_truth() {
                 ObjectFrame::SenderReferencePoint => "cpm v1 object",
                 ObjectFrame::EastNorthAtReference => "cpm v2 object",
             };
-            let m = measure_object(object, &sender).unwrap();
+            let m = measure_object(object, &sender, &CpmConventions::default()).unwrap();
             counted.check(kind, &format!("{what} object {id}"), &m, user);
         }
     }

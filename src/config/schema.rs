@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer};
 use v2xgw_codec::link::Framing;
-use v2xgw_frames::StationBounds;
+use v2xgw_frames::{ConventionOverrides, StationBounds};
 
 use super::spec;
 
@@ -22,6 +22,11 @@ pub struct Config {
     /// `[station_types.<name>]`: hard-bound settings per sender station type (frames'
     /// `StationBounds`); `<name>` is `default` or a frames `StationType` name.
     pub station_types: BTreeMap<String, StationBounds>,
+    /// `[cpm_conventions.<sender>]`: how senders fill the CPM fields that implementations
+    /// write differently; `<sender>` is `default`, a station type name or a station id, each
+    /// overriding what it gives over the one before (optional: the literal readings).
+    #[serde(default)]
+    pub cpm_conventions: BTreeMap<String, ConventionOverrides>,
     /// `[object_classes.<name>]`: motion bounds (process noise) per road-user class.
     pub object_classes: BTreeMap<String, ClassBounds>,
     /// `[tracking]`: track life cycle and message time limits.

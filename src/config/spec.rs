@@ -6,6 +6,9 @@
 use std::fmt;
 
 use v2xgw_codec::link::Framing;
+use v2xgw_frames::{
+    DimensionOrder, MeasurementTimeSign, ReferencePointPolicy, VelocityConvention, YawConvention,
+};
 
 use super::locate::{KeyPath, PathSegment};
 
@@ -154,16 +157,34 @@ impl KeySpec {
     }
 }
 
+/// The names of a list of values (`&[T]`, each with a `const fn name`), as a constant array.
+macro_rules! names_of {
+    ($values:expr) => {{
+        let mut names = [""; $values.len()];
+        let mut i = 0;
+        while i < names.len() {
+            names[i] = $values[i].name();
+            i += 1;
+        }
+        names
+    }};
+}
+
 /// The names of `inputs[].framing`'s values: the codec's framings over UDP.
-pub const FRAMINGS: [&str; Framing::OVER_UDP.len()] = {
-    let mut names = [""; Framing::OVER_UDP.len()];
-    let mut i = 0;
-    while i < names.len() {
-        names[i] = Framing::OVER_UDP[i].name();
-        i += 1;
-    }
-    names
-};
+pub const FRAMINGS: [&str; Framing::OVER_UDP.len()] = names_of!(Framing::OVER_UDP);
+
+/// The readings of `cpm_conventions.*.velocity`.
+const VELOCITIES: [&str; VelocityConvention::ALL.len()] = names_of!(VelocityConvention::ALL);
+/// The readings of `cpm_conventions.*.dimensions`.
+const DIMENSIONS: [&str; DimensionOrder::ALL.len()] = names_of!(DimensionOrder::ALL);
+/// The readings of `cpm_conventions.*.measurement_time`.
+const MEASUREMENT_TIMES: [&str; MeasurementTimeSign::ALL.len()] =
+    names_of!(MeasurementTimeSign::ALL);
+/// The readings of `cpm_conventions.*.yaw`.
+const YAWS: [&str; YawConvention::ALL.len()] = names_of!(YawConvention::ALL);
+/// The policies of `cpm_conventions.*.reference_point`.
+const REFERENCE_POINTS: [&str; ReferencePointPolicy::ALL.len()] =
+    names_of!(ReferencePointPolicy::ALL);
 
 /// The pose sources of `ego.pose_source`, as written in TOML.
 pub const POSE_SOURCES: &[&str] = &["cam", "nav", "fixed"];
@@ -442,6 +463,47 @@ pub const KEYS: &[KeySpec] = &[
         "station_types.*.max_object_width_m",
         NON_NEGATIVE,
         "object width without one, m",
+    ),
+    key(
+        "cpm_conventions",
+        Kind::TableMap(
+            "optionally [cpm_conventions.default], [cpm_conventions.<station type>] and \
+             [cpm_conventions.<station id>]",
+        ),
+        "how senders fill the CPM fields that implementations write differently",
+    ),
+    key(
+        "cpm_conventions.*",
+        Kind::Table(
+            "a table with any of velocity, dimensions, measurement_time, yaw and \
+             reference_point",
+        ),
+        "the CPM conventions of the senders it names",
+    ),
+    key(
+        "cpm_conventions.*.velocity",
+        Kind::Choice(&VELOCITIES),
+        "what a CPM v1 vehicle's xSpeed/ySpeed are",
+    ),
+    key(
+        "cpm_conventions.*.dimensions",
+        Kind::Choice(&DIMENSIONS),
+        "CPM v1 planarObjectDimension1/2: (width, length) or (length, width)",
+    ),
+    key(
+        "cpm_conventions.*.measurement_time",
+        Kind::Choice(&MEASUREMENT_TIMES),
+        "the sign of timeOfMeasurement (CPM v1) and measurementDeltaTime (CPM v2)",
+    ),
+    key(
+        "cpm_conventions.*.yaw",
+        Kind::Choice(&YAWS),
+        "what a CPM v1 yawAngle is measured from, and which way",
+    ),
+    key(
+        "cpm_conventions.*.reference_point",
+        Kind::Choice(&REFERENCE_POINTS),
+        "whether a CPM v1 objectRefPoint is trusted",
     ),
     key(
         "object_classes",

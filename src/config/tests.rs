@@ -46,6 +46,15 @@ fn every_key() -> String {
         ("# multicast_group = ", "multicast_group = "),
         ("# multicast_interface = ", "multicast_interface = "),
         ("# rotate_bytes = ", "rotate_bytes = "),
+        (
+            "# [cpm_conventions.passenger_car]",
+            "[cpm_conventions.passenger_car]",
+        ),
+        ("# velocity = ", "velocity = "),
+        ("# dimensions = ", "dimensions = "),
+        ("# measurement_time = ", "measurement_time = "),
+        ("# yaw = ", "yaw = "),
+        ("# reference_point = ", "reference_point = "),
     ])
 }
 
@@ -104,6 +113,43 @@ fn the_example_loads_and_every_optional_key_is_a_schema_key() {
     assert!(config.inputs[0].allow.is_some());
     assert!(config.inputs[0].multicast_interface.is_some());
     assert!(config.outputs.rotate_bytes.is_some());
+    assert!(config.cpm_conventions["passenger_car"]
+        .reference_point
+        .is_some());
+}
+
+#[test]
+fn cpm_conventions_name_a_station_type_or_id_and_take_only_their_readings() {
+    let table = "[cpm_conventions.passenger_car]\nvelocity = \"ground_body\"\n\n\
+                 [cpm_conventions.1003]\nyaw = \"clockwise\"\n\n[object_classes.unknown]";
+    let text = edit(&[("[object_classes.unknown]", table)]);
+    assert_eq!(messages(&text), Vec::<String>::new());
+    let typo = text.replace(
+        "[cpm_conventions.passenger_car]",
+        "[cpm_conventions.passenger_cars]",
+    );
+    let errors = messages(&typo);
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(
+        errors[0].contains(
+            "key `cpm_conventions.passenger_cars`: `passenger_cars` is not a station type or a \
+             station id (did you mean `passenger_car`?)"
+        ) && errors[0].ends_with(", or a station id from 0 to 4294967295"),
+        "{}",
+        errors[0]
+    );
+    let bad = text.replace("yaw = \"clockwise\"", "yaw = \"cw\"");
+    let errors = messages(&bad);
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(
+        errors[0].contains("key `cpm_conventions.1003.yaw`")
+            && errors[0]
+                .contains("\"counter_clockwise\", \"clockwise\" or \"east_counter_clockwise\""),
+        "{}",
+        errors[0]
+    );
+    let unknown = text.replace("yaw = \"clockwise\"", "speed = \"relative\"");
+    assert_eq!(messages(&unknown).len(), 1);
 }
 
 #[test]

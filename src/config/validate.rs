@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::net::{IpAddr, SocketAddr};
 
-use v2xgw_frames::{StationBounds, StationType};
+use v2xgw_frames::{ConventionOverrides, StationBounds, StationType};
 
 use super::locate::KeyPath;
 use super::schema::{ClassBounds, Config, Ego, Input, Origin, Outputs, PoseSource, Tracking};
@@ -103,6 +103,11 @@ pub fn check(config: &Config) -> Vec<Problem> {
     origin(&mut c, &root.key("origin"), &config.origin);
     inputs(&mut c, &root.key("inputs"), &config.inputs);
     station_types(&mut c, &root.key("station_types"), &config.station_types);
+    cpm_conventions(
+        &mut c,
+        &root.key("cpm_conventions"),
+        &config.cpm_conventions,
+    );
     object_classes(&mut c, &root.key("object_classes"), &config.object_classes);
     tracking(&mut c, &root.key("tracking"), &config.tracking);
     outputs(&mut c, &root.key("outputs"), &config.outputs);
@@ -286,6 +291,18 @@ fn multicast(c: &mut Checker, path: &KeyPath, input: &Input, bind: Option<Socket
 
 /// `name` must be one of `names`; `kind` names what it should be ("a station type").
 fn name_in(c: &mut Checker, path: &KeyPath, name: &str, names: &[String], kind: &str) {
+    name_in_or(c, path, name, names, kind, None);
+}
+
+/// [`name_in`], where `otherwise` (in words) would also do.
+fn name_in_or(
+    c: &mut Checker,
+    path: &KeyPath,
+    name: &str,
+    names: &[String],
+    kind: &str,
+    otherwise: Option<&str>,
+) {
     if names.iter().any(|n| n == name) {
         return;
     }
@@ -293,11 +310,14 @@ fn name_in(c: &mut Checker, path: &KeyPath, name: &str, names: &[String], kind: 
     if let Some(close) = super::closest(name, names.iter().map(String::as_str)) {
         what.push_str(&format!(" (did you mean `{close}`?)"));
     }
-    let allowed = names
+    let mut allowed = names
         .iter()
         .map(|n| format!("`{n}`"))
         .collect::<Vec<_>>()
         .join(", ");
+    if let Some(otherwise) = otherwise {
+        allowed.push_str(&format!(", or {otherwise}"));
+    }
     c.report(path.clone(), what, allowed);
 }
 
@@ -340,6 +360,27 @@ fn table_names() -> Vec<String> {
     std::iter::once("default".to_owned())
         .chain(StationType::NAMED.iter().map(|t| t.name().to_owned()))
         .collect()
+}
+
+/// Every `[cpm_conventions.<sender>]` table names `default`, a station type or a station id.
+fn cpm_conventions(
+    c: &mut Checker,
+    path: &KeyPath,
+    tables: &BTreeMap<String, ConventionOverrides>,
+) {
+    let names = table_names();
+    for name in tables.keys() {
+        if name.parse::<u32>().is_err() {
+            name_in_or(
+                c,
+                &path.key(name),
+                name,
+                &names,
+                "a station type or a station id",
+                Some("a station id from 0 to 4294967295"),
+            );
+        }
+    }
 }
 
 fn object_classes(c: &mut Checker, path: &KeyPath, classes: &BTreeMap<String, ClassBounds>) {

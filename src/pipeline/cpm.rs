@@ -65,7 +65,12 @@ impl Pipeline {
         now_ms: f64,
     ) -> Result<(), DropReason> {
         let id = object.object_id.ok_or(DropReason::NoObjectId)?;
-        let observation = measure_object(object, sender).map_err(|e| DropReason::of_object(&e))?;
+        let conventions = self
+            .settings
+            .conventions
+            .for_sender(station_id, sender.pose.station_type);
+        let observation =
+            measure_object(object, sender, &conventions).map_err(|e| DropReason::of_object(&e))?;
         let class = class_of_object(object);
         let report = Report {
             config: self.settings.track_config(&class),

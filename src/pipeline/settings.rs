@@ -6,7 +6,7 @@ use std::net::IpAddr;
 
 use v2xgw_codec::link::Framing;
 use v2xgw_estimator::{Gain, MotionBounds, TrackConfig};
-use v2xgw_frames::{BoundsConfig, StationType};
+use v2xgw_frames::{BoundsConfig, SenderConventions, StationType};
 
 use crate::config::{Config, PoseSource};
 
@@ -33,6 +33,8 @@ pub struct Settings {
     pub inputs: Vec<InputSettings>,
     /// Hard-bound settings per sender station type.
     pub bounds: BoundsConfig,
+    /// How each sender fills the CPM fields that implementations write differently.
+    pub conventions: SenderConventions,
     /// Motion bounds per object class name.
     pub classes: BTreeMap<String, MotionBounds>,
     /// Motion bounds for a class that is not configured: the largest of every class.
@@ -105,6 +107,18 @@ impl Settings {
                 bounds.overrides.push((station_type, *b));
             }
         }
+        let mut conventions = SenderConventions::default();
+        for (name, overrides) in &config.cpm_conventions {
+            if name == "default" {
+                conventions.default = *overrides;
+            } else if let Ok(station_id) = name.parse::<u32>() {
+                conventions.stations.insert(station_id, *overrides);
+            } else {
+                let station_type = StationType::from_name(name)
+                    .ok_or_else(|| format!("cpm_conventions.{name}: not a station type or id"))?;
+                conventions.station_types.insert(station_type, *overrides);
+            }
+        }
         let classes: BTreeMap<String, MotionBounds> = config
             .object_classes
             .iter()
@@ -141,6 +155,7 @@ impl Settings {
         Ok(Self {
             inputs,
             bounds,
+            conventions,
             classes,
             unknown_class,
             reduction_order: config.tracking.reduction_order as usize,

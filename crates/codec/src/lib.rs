@@ -9,9 +9,6 @@
 //!   sure).
 //! - [`view`]: the message in SI units with explicit names, "unavailable" values as `None`.
 
-#[macro_use]
-mod named_enum;
-
 pub mod asn1;
 pub mod cpm_v2;
 pub mod error;

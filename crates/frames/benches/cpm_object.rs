@@ -6,8 +6,8 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use v2xgw_frames::{
-    measure_object, Geodetic, LocalTangentFrame, ObjectRefPoint, ObjectView, PositionConfidence,
-    SenderFrame, StationBounds, StationPose, StationType,
+    measure_object, CpmConventions, Geodetic, LocalTangentFrame, ObjectRefPoint, ObjectView,
+    PositionConfidence, SenderFrame, StationBounds, StationPose, StationType,
 };
 use v2xgw_its::{Measured, ObjectFrame, ObjectVelocity};
 
@@ -80,10 +80,14 @@ fn bench(c: &mut Criterion) {
         classification: Vec::new(),
     };
     c.bench_function("cpm_v1_object_to_measurement", |b| {
-        b.iter(|| measure_object(black_box(&v1), black_box(&s)).unwrap())
+        b.iter(|| {
+            measure_object(black_box(&v1), black_box(&s), &CpmConventions::default()).unwrap()
+        })
     });
     c.bench_function("cpm_v2_object_to_measurement", |b| {
-        b.iter(|| measure_object(black_box(&v2), black_box(&s)).unwrap())
+        b.iter(|| {
+            measure_object(black_box(&v2), black_box(&s), &CpmConventions::default()).unwrap()
+        })
     });
     let frame = LocalTangentFrame::new(Geodetic::new(59.17, 17.63, 40.0).unwrap()).unwrap();
     let pose = s.pose;

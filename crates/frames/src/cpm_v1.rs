@@ -8,9 +8,13 @@
 //!   as provided by ISO 8855. For a RSU, the distance is reported in a coordinate system in
 //!   which the y-axis corresponds to the North direction, the x-axis to the East direction".
 //!   ISO 8855: x forward (along the heading), y left, z up. Unit 0.01 m.
-//! - `xSpeed`/`ySpeed`: same axes, "speed of the object relative to the origin of the
-//!   station's reference system": for a moving vehicle we add the sender's own velocity
-//!   (speed along its heading) to get the ground velocity.
+//! - `xSpeed`/`ySpeed`: same axes, "Relative speed of detected object from the ITS-S's
+//!   reference point in x-direction" (the TR's words; "speed of the object relative to the
+//!   origin of the station's reference system", quoted here before, is from a TS 103 324
+//!   draft model): for a moving vehicle we add the sender's own velocity (speed along its
+//!   heading) to get the ground velocity. The turn of the sender's axes (its yaw rate times
+//!   the object's distance) is not added: the TR does not say whether "relative" includes it,
+//!   and the senders that write relative speeds subtract ground velocities without it.
 //! - `yawAngle` (`CartesianAngleValue`, 0.1 deg): "positive values considering the object
 //!   orientation turning counter-clockwise around the z-axis", from the frame's x axis.
 //! - `planarObjectDimension1`: "contained in the plane which is oriented perpendicular to the
@@ -25,15 +29,23 @@
 //! - `timeOfMeasurement` (ms, -1500..1500): "time difference from the message's generation
 //!   delta time to the time of the measurement of the object"; passed through as
 //!   `time_offset_s = t_measurement - t_generation`.
+//!
+//! Those are the literal readings, and the defaults. Senders in the field write several of
+//! these fields otherwise; [`CpmConventions`] says how one sender does, and [`parts`] reads
+//! its objects accordingly (see [`crate::convention`]).
 
 use std::f64::consts::PI;
 
 use nalgebra::Vector2;
 use v2xgw_its::{ObjectRefPoint, ObjectVelocity, ObjectView};
 
+use crate::convention::{
+    CpmConventions, DimensionOrder, ReferencePointPolicy, VelocityConvention, YawConvention,
+};
 use crate::error::{finite, FramesError};
 use crate::object::{
     confidence_box, motion_heading, object_footprint, object_position, object_yaw, ObjectParts,
+    ReportedSize,
 };
 use crate::relative::{RelativePosition, VelocityBound};
 use crate::sender::SenderFrame;
@@ -68,8 +80,12 @@ pub fn offset_signs(point: ObjectRefPoint) -> (f64, f64) {
 }
 
 /// What a CPM v1 object (in [`v2xgw_its::ObjectFrame::SenderReferencePoint`]) says, in ENU,
-/// before its strips are computed.
-pub(crate) fn parts(object: &ObjectView, sender: &SenderFrame) -> Result<ObjectParts, FramesError> {
+/// read with the sender's `conventions`, before its strips are computed.
+pub(crate) fn parts(
+    object: &ObjectView,
+    sender: &SenderFrame,
+    conventions: &CpmConventions,
+) -> Result<ObjectParts, FramesError> {
     let b = &sender.bounds;
     let mut fallbacks = sender.fallbacks;
     let (d, offset_half_m, fell_back) = object_position(object, b)?;
@@ -83,46 +99,84 @@ pub(crate) fn parts(object: &ObjectView, sender: &SenderFrame) -> Result<ObjectP
         (sender.body_to_enu(), sender.body_rotation_bound_rad)
     };
     // The reporting frame's x axis in the sender's local plane: yaw and its error bound.
-    let (frame_local_yaw, frame_local_bound) = if rsu {
-        (0.0, 0.0)
+    let frame = if rsu {
+        LocalAxis::EAST
     } else {
-        (sender.local_yaw_rad, sender.heading_bound_rad)
+        LocalAxis {
+            yaw_rad: sender.local_yaw_rad,
+            bound_rad: sender.heading_bound_rad,
+        }
     };
 
-    // Footprint: dimension 2 is the length, dimension 1 the width (the view's reading).
-    let footprint = object_footprint(b, object, &mut fallbacks)?;
-    let velocity = velocity(
-        object,
-        sender,
-        frame_local_yaw,
-        frame_local_bound,
-        &mut fallbacks,
-    )?;
+    // The view reads dimension 1 as the width and dimension 2 as the length.
+    let (length, width) = match conventions.dimensions {
+        DimensionOrder::WidthLength => (
+            ReportedSize::length_of(object),
+            ReportedSize::width_of(object),
+        ),
+        DimensionOrder::LengthWidth => (
+            ReportedSize::width_of(object),
+            ReportedSize::length_of(object),
+        ),
+    };
+    let footprint = object_footprint(b, length, width, &mut fallbacks)?;
+    let velocity_axes = match conventions.velocity {
+        VelocityConvention::GroundEastNorth => LocalAxis::EAST,
+        VelocityConvention::Relative | VelocityConvention::GroundBody => frame,
+    };
+    let own_velocity = !rsu && conventions.velocity == VelocityConvention::Relative;
+    let velocity = velocity(object, sender, velocity_axes, own_velocity, &mut fallbacks)?;
 
-    // Yaw in the reporting frame and its bound. Without a yaw the heading interval is the
-    // velocity direction (flagged), but the box itself may point anywhere (a reversing
-    // car, a pedestrian stepping sideways): the reference-point offset turns freely.
+    // Yaw in the reporting frame and its bound, and the heading in ENU. Without a yaw the
+    // heading interval is the velocity direction (flagged), but the box itself may point
+    // anywhere (a reversing car, a pedestrian stepping sideways): the reference-point offset
+    // turns freely.
     let (yaw_rad, yaw_bound_rad, heading) = match object_yaw(object, b, &mut fallbacks)? {
-        Some((yaw, bound)) => {
-            let heading = sender.heading_in_enu(frame_local_yaw + yaw, frame_local_bound + bound);
-            (yaw, bound, heading)
+        Some((reported, bound)) => {
+            // The yaw in the reporting frame, and the heading from the yaw in the sender's
+            // local plane (its bound includes the frame's where the yaw is relative to it).
+            // From east, the object's orientation errs by at most the yaw's own bound, which
+            // the frame-plus-yaw rotation bound of the offset to the box centre covers.
+            let in_frame = match conventions.yaw {
+                YawConvention::CounterClockwise => reported,
+                YawConvention::Clockwise => -reported,
+                YawConvention::EastCounterClockwise => reported - frame.yaw_rad,
+            };
+            let heading = match conventions.yaw {
+                YawConvention::EastCounterClockwise => sender.heading_in_enu(reported, bound),
+                _ => sender.heading_in_enu(frame.yaw_rad + in_frame, frame.bound_rad + bound),
+            };
+            (in_frame, bound, heading)
         }
         None => (0.0, PI, motion_heading(velocity, sender)),
     };
 
-    // Reported point -> box centre, in the object's axes: minus the point's offset.
-    let (sx, sy) = offset_signs(object.reference_point);
-    let (length, width) = (footprint.length, footprint.width);
+    // Reported point -> box centre, in the object's axes: minus the point's offset, or,
+    // with the point unknown, anywhere within half the largest length and width.
+    let (to_centre_m, to_centre_half_m) = match conventions.reference_point {
+        ReferencePointPolicy::Trust => {
+            let (sx, sy) = offset_signs(object.reference_point);
+            let (length, width) = (footprint.length, footprint.width);
+            (
+                Vector2::new(-sx * 0.5 * length.mid_m(), -sy * 0.5 * width.mid_m()),
+                Vector2::new(
+                    sx.abs() * 0.5 * length.half_m(),
+                    sy.abs() * 0.5 * width.half_m(),
+                ),
+            )
+        }
+        ReferencePointPolicy::Unknown => (
+            Vector2::zeros(),
+            0.5 * Vector2::new(footprint.length.hi_m, footprint.width.hi_m),
+        ),
+    };
     let position = RelativePosition {
         to_enu,
         frame_rotation_bound_rad,
         offset_m: d,
         offset_half_m,
-        to_centre_m: Vector2::new(-sx * 0.5 * length.mid_m(), -sy * 0.5 * width.mid_m()),
-        to_centre_half_m: Vector2::new(
-            sx.abs() * 0.5 * length.half_m(),
-            sy.abs() * 0.5 * width.half_m(),
-        ),
+        to_centre_m,
+        to_centre_half_m,
         yaw_rad,
         yaw_bound_rad,
     };
@@ -135,13 +189,30 @@ pub(crate) fn parts(object: &ObjectView, sender: &SenderFrame) -> Result<ObjectP
     })
 }
 
-/// Ground velocity bound in the sender's local east/north axes, or `None` when the speeds
-/// are unavailable.
+/// A direction in the sender's local east/north plane: yaw counter-clockwise from local east
+/// and the bound on its error, radians.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LocalAxis {
+    yaw_rad: f64,
+    bound_rad: f64,
+}
+
+impl LocalAxis {
+    /// Local east itself.
+    const EAST: LocalAxis = LocalAxis {
+        yaw_rad: 0.0,
+        bound_rad: 0.0,
+    };
+}
+
+/// Ground velocity bound in the sender's local east/north axes from x/y speeds along `axes`,
+/// plus the sender's own velocity when they are relative to it (`own_velocity`); `None` when
+/// the speeds are unavailable.
 fn velocity(
     object: &ObjectView,
     sender: &SenderFrame,
-    frame_local_yaw_rad: f64,
-    frame_local_bound_rad: f64,
+    axes: LocalAxis,
+    own_velocity: bool,
     fallbacks: &mut Fallbacks,
 ) -> Result<Option<VelocityBound>, FramesError> {
     let b = &sender.bounds;
@@ -170,20 +241,20 @@ fn velocity(
         b.fallback_object_speed_mps,
     )?;
     fallbacks.object_velocity_confidence = fell_back;
-    // Ground velocity in the reporting frame: the sender's own velocity (speed along its
-    // x axis; an RSU has none) plus the reported relative velocity. The speed error is a
-    // box (sender speed error along x, reported errors per axis) in that frame.
-    let (own_speed, own_bound) = if sender.pose.station_type.is_rsu() {
-        (0.0, 0.0)
-    } else {
+    // Ground velocity along the axes: the reported one, plus the sender's own velocity (its
+    // speed along its x axis) when the reported one is relative. The speed error is a box
+    // (sender speed error along x, reported errors per axis) along the axes.
+    let (own_speed, own_bound) = if own_velocity {
         (sender.speed_mps, sender.speed_bound_mps)
+    } else {
+        (0.0, 0.0)
     };
     let v = Vector2::new(own_speed + vx, vy);
     let half = reported_half_mps + Vector2::new(own_bound, 0.0);
     Ok(Some(VelocityBound::from_box(
         v,
         half,
-        frame_local_yaw_rad,
-        frame_local_bound_rad,
+        axes.yaw_rad,
+        axes.bound_rad,
     )))
 }

@@ -33,6 +33,7 @@ use v2xgw_its::{ObjectVelocity, ObjectView};
 use crate::error::{finite, non_negative, FramesError};
 use crate::object::{
     confidence_box, motion_heading, object_footprint, object_position, object_yaw, ObjectParts,
+    ReportedSize,
 };
 use crate::pose::bound_or;
 use crate::relative::{RelativePosition, VelocityBound};
@@ -47,7 +48,12 @@ pub(crate) fn parts(object: &ObjectView, sender: &SenderFrame) -> Result<ObjectP
     let (d, offset_half_m, fell_back) = object_position(object, b)?;
     fallbacks.object_distance_confidence = fell_back;
     // objectDimensionX is the length, objectDimensionY the width (the view's reading).
-    let footprint = object_footprint(b, object, &mut fallbacks)?;
+    let footprint = object_footprint(
+        b,
+        ReportedSize::length_of(object),
+        ReportedSize::width_of(object),
+        &mut fallbacks,
+    )?;
 
     let velocity = velocity(object, sender, &mut fallbacks)?;
     let heading = match object_yaw(object, b, &mut fallbacks)? {

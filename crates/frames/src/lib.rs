@@ -25,6 +25,7 @@
 //!   [`Fallbacks`]. NaN/infinite inputs are [`FramesError`]s.
 
 pub mod config;
+pub mod convention;
 pub mod cpm_v1;
 pub mod cpm_v2;
 pub mod ego;
@@ -40,6 +41,10 @@ pub mod station_state;
 pub mod strip;
 
 pub use config::{BoundsConfig, StationBounds};
+pub use convention::{
+    ConventionOverrides, CpmConventions, DimensionOrder, MeasurementTimeSign, ReferencePointPolicy,
+    SenderConventions, VelocityConvention, YawConvention,
+};
 pub use cpm_v1::offset_signs;
 pub use ego::EgoPose;
 pub use error::FramesError;

@@ -7,6 +7,7 @@ use v2xgw_estimator::{Footprint, LengthInterval};
 use v2xgw_its::{Measured, ObjectFrame, ObjectView};
 
 use crate::config::StationBounds;
+use crate::convention::CpmConventions;
 use crate::error::{finite, finite_opt, non_negative_opt, FramesError};
 use crate::pose::bound_or;
 use crate::relative::{unknown_speed_strip, RelativePosition, VelocityBound};
@@ -14,27 +15,34 @@ use crate::sender::SenderFrame;
 use crate::strip::{Fallbacks, Observation, StripAxes};
 use v2xgw_estimator::HeadingInterval;
 
-/// The measurement in ENU of a perceived object, strips along the reporting frame's axes
-/// (the sender's body axes for a CPM v1 vehicle, east/north otherwise).
+/// The measurement in ENU of a perceived object, read with the sender's `conventions`,
+/// strips along the reporting frame's axes (the sender's body axes for a CPM v1 vehicle,
+/// east/north otherwise).
 pub fn measure_object(
     object: &ObjectView,
     sender: &SenderFrame,
+    conventions: &CpmConventions,
 ) -> Result<Observation, FramesError> {
-    measure_object_along(object, sender, StripAxes::Sender)
+    measure_object_along(object, sender, conventions, StripAxes::Sender)
 }
 
-/// The measurement in ENU of a perceived object, position strips along `axes`; the frame the
-/// object's position is in ([`ObjectView::frame`]) says which standard's conventions apply.
+/// The measurement in ENU of a perceived object, read with the sender's `conventions`,
+/// position strips along `axes`; the frame the object's position is in
+/// ([`ObjectView::frame`]) says which standard applies.
 pub fn measure_object_along(
     object: &ObjectView,
     sender: &SenderFrame,
+    conventions: &CpmConventions,
     axes: StripAxes,
 ) -> Result<Observation, FramesError> {
     let parts = match object.frame {
-        ObjectFrame::SenderReferencePoint => crate::cpm_v1::parts(object, sender)?,
+        ObjectFrame::SenderReferencePoint => crate::cpm_v1::parts(object, sender, conventions)?,
         ObjectFrame::EastNorthAtReference => crate::cpm_v2::parts(object, sender)?,
     };
-    parts.measurement(sender, axes, time_offset_s(object))
+    let time_offset_s = conventions
+        .measurement_time
+        .offset_s(object.measurement_delta_ms);
+    parts.measurement(sender, axes, time_offset_s)
 }
 
 /// The object's reported position (m, in its frame), the half-widths of its hard confidence
@@ -88,11 +96,6 @@ pub(crate) fn motion_heading(
     velocity.map_or_else(HeadingInterval::unknown, |v| v.direction(sender))
 }
 
-/// Measurement time minus the message's reference time, seconds.
-fn time_offset_s(object: &ObjectView) -> f64 {
-    f64::from(object.measurement_delta_ms) / 1000.0
-}
-
 /// A reported size: optional value and optional 95 % confidence (metres), with the names of
 /// both inputs for errors.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -116,6 +119,24 @@ impl ReportedSize {
             confidence_field,
             confidence_m: size.and_then(|m| m.confidence),
         }
+    }
+
+    /// The view's length of `object`.
+    pub fn length_of(object: &ObjectView) -> Self {
+        Self::of(
+            "object.length_m",
+            "object.length_m.confidence",
+            object.length_m,
+        )
+    }
+
+    /// The view's width of `object`.
+    pub fn width_of(object: &ObjectView) -> Self {
+        Self::of(
+            "object.width_m",
+            "object.width_m.confidence",
+            object.width_m,
+        )
     }
 }
 
@@ -161,22 +182,14 @@ fn size_interval(
     Ok((LengthInterval::around(value_m, bound_m), false, fell_back))
 }
 
-/// The object's footprint from its reported length and width, setting the object size flags.
+/// The object's footprint from its reported `length` and `width`, setting the object size
+/// flags.
 pub(crate) fn object_footprint(
     bounds: &StationBounds,
-    object: &ObjectView,
+    length: ReportedSize,
+    width: ReportedSize,
     fallbacks: &mut Fallbacks,
 ) -> Result<Footprint, FramesError> {
-    let length = ReportedSize::of(
-        "object.length_m",
-        "object.length_m.confidence",
-        object.length_m,
-    );
-    let width = ReportedSize::of(
-        "object.width_m",
-        "object.width_m.confidence",
-        object.width_m,
-    );
     let scale = bounds.confidence_scale;
     let fallback_m = bounds.fallback_object_dimension_m;
     let (length, no_length, no_length_conf) =

@@ -4,8 +4,8 @@
 use std::f64::consts::PI;
 
 use v2xgw_frames::{
-    measure_object, station_observation, FramesError, Geodetic, LocalTangentFrame, ObjectRefPoint,
-    ObjectView, SenderFrame, StationBounds, StationPose, StationType, StripAxes,
+    measure_object, station_observation, CpmConventions, FramesError, Geodetic, LocalTangentFrame,
+    ObjectRefPoint, ObjectView, SenderFrame, StationBounds, StationPose, StationType, StripAxes,
 };
 use v2xgw_its::{Measured, ObjectFrame, ObjectVelocity};
 
@@ -74,18 +74,28 @@ fn resolve(pose: &StationPose) -> SenderFrame {
 
 #[test]
 fn complete_inputs_raise_no_flag() {
-    let m = measure_object(&full_object(), &resolve(&full_pose())).unwrap();
+    let m = measure_object(
+        &full_object(),
+        &resolve(&full_pose()),
+        &CpmConventions::default(),
+    )
+    .unwrap();
     assert!(!m.fallbacks.any(), "{:?}", m.fallbacks);
 }
 
 #[test]
 fn missing_sender_heading_means_any_rotation_and_a_flag() {
-    let full = measure_object(&full_object(), &resolve(&full_pose())).unwrap();
+    let full = measure_object(
+        &full_object(),
+        &resolve(&full_pose()),
+        &CpmConventions::default(),
+    )
+    .unwrap();
     let pose = StationPose {
         heading_deg: None,
         ..full_pose()
     };
-    let m = measure_object(&full_object(), &resolve(&pose)).unwrap();
+    let m = measure_object(&full_object(), &resolve(&pose), &CpmConventions::default()).unwrap();
     assert!(m.fallbacks.sender_heading);
     assert!(m.heading.is_unknown());
     // The object could be anywhere on a circle of ~20 m: strips grow to at least that radius.
@@ -150,7 +160,7 @@ fn missing_object_confidences_and_values_are_flagged() {
         length_m: measured(4.2, None),
         ..full_object()
     };
-    let m = measure_object(&o, &s).unwrap();
+    let m = measure_object(&o, &s, &CpmConventions::default()).unwrap();
     let f = m.fallbacks;
     assert!(f.object_distance_confidence && f.object_velocity && f.object_yaw);
     assert!(f.object_width && f.object_dimension_confidence);
@@ -175,7 +185,7 @@ fn missing_yaw_takes_the_heading_from_the_velocity() {
         velocity: cartesian((0.0, Some(0.1)), (4.0, Some(0.1))),
         ..full_object()
     };
-    let m = measure_object(&o, &s).unwrap();
+    let m = measure_object(&o, &s, &CpmConventions::default()).unwrap();
     assert!(m.fallbacks.object_yaw);
     // Sender heading east, object moving left = north.
     assert!(
@@ -203,7 +213,7 @@ fn unavailable_object_positions_are_errors() {
     ] {
         assert!(
             matches!(
-                measure_object(&o, &s),
+                measure_object(&o, &s, &CpmConventions::default()),
                 Err(FramesError::PositionUnavailable { field: "object" })
             ),
             "{o:?}"
@@ -228,7 +238,7 @@ fn a_polar_velocity_in_a_cpm_v1_object_is_a_frame_mismatch() {
         ..full_object()
     };
     assert!(matches!(
-        measure_object(&o, &s),
+        measure_object(&o, &s, &CpmConventions::default()),
         Err(FramesError::FrameMismatch {
             field: "object.velocity",
             ..
@@ -244,7 +254,7 @@ fn nan_and_infinite_inputs_are_errors_naming_the_field() {
         ..full_object()
     };
     assert!(matches!(
-        measure_object(&bad, &s),
+        measure_object(&bad, &s, &CpmConventions::default()),
         Err(FramesError::NonFinite {
             field: "object.x_m",
             ..
@@ -255,7 +265,7 @@ fn nan_and_infinite_inputs_are_errors_naming_the_field() {
         ..full_object()
     };
     assert!(matches!(
-        measure_object(&bad, &s),
+        measure_object(&bad, &s, &CpmConventions::default()),
         Err(FramesError::NonFinite {
             field: "object.velocity.y_mps",
             ..
@@ -265,7 +275,7 @@ fn nan_and_infinite_inputs_are_errors_naming_the_field() {
         yaw_deg: measured(10.0, Some(f64::NEG_INFINITY)),
         ..full_object()
     };
-    assert!(measure_object(&bad, &s).is_err());
+    assert!(measure_object(&bad, &s, &CpmConventions::default()).is_err());
     let pose = StationPose {
         speed_mps: Some(f64::NAN),
         ..full_pose()
@@ -302,7 +312,7 @@ fn nan_and_infinite_inputs_are_errors_naming_the_field() {
         classification: Vec::new(),
     };
     assert!(matches!(
-        measure_object(&v2, &s),
+        measure_object(&v2, &s, &CpmConventions::default()),
         Err(FramesError::NonFinite {
             field: "object.velocity.direction_deg",
             ..
@@ -318,7 +328,7 @@ fn negative_confidences_are_out_of_range_errors() {
         ..full_object()
     };
     assert!(matches!(
-        measure_object(&bad, &s),
+        measure_object(&bad, &s, &CpmConventions::default()),
         Err(FramesError::OutOfRange { .. })
     ));
 }
@@ -332,7 +342,7 @@ fn finite_inputs_that_overflow_are_errors_not_nan_outputs() {
         ..full_object()
     };
     assert!(matches!(
-        measure_object(&huge, &s),
+        measure_object(&huge, &s, &CpmConventions::default()),
         Err(FramesError::NonFinite { .. })
     ));
     let huge = ObjectView {
@@ -340,7 +350,7 @@ fn finite_inputs_that_overflow_are_errors_not_nan_outputs() {
         ..full_object()
     };
     assert!(matches!(
-        measure_object(&huge, &s),
+        measure_object(&huge, &s, &CpmConventions::default()),
         Err(FramesError::NonFinite { .. })
     ));
     let pose = StationPose {

@@ -8,9 +8,9 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use nalgebra::Vector2;
 use v2xgw_frames::{
-    measure_object, station_observation, Geodetic, LocalTangentFrame, ObjectRefPoint, ObjectView,
-    Observation, PositionConfidence, SenderFrame, StationBounds, StationPose, StationType,
-    StripAxes,
+    measure_object, station_observation, CpmConventions, Geodetic, LocalTangentFrame,
+    ObjectRefPoint, ObjectView, Observation, PositionConfidence, SenderFrame, StationBounds,
+    StationPose, StationType, StripAxes,
 };
 use v2xgw_its::{Measured, ObjectFrame, ObjectVelocity};
 
@@ -165,7 +165,7 @@ fn rsu_reference_point_is_its_position() {
 #[test]
 fn cpm_v1_from_an_rsu_is_east_north_whatever_its_heading() {
     let s = sender(StationType::RoadSideUnit, 45.0, 0.0);
-    let m = measure_object(&v1_object(10.0, 5.0), &s).unwrap();
+    let m = measure_object(&v1_object(10.0, 5.0), &s, &CpmConventions::default()).unwrap();
     assert_close(position(&m), Vector2::new(10.0, 5.0));
     assert!((m.strips[0].h()[0] - 1.0).abs() < TOL && (m.strips[1].h()[1] - 1.0).abs() < TOL);
 }
@@ -174,7 +174,7 @@ fn cpm_v1_from_an_rsu_is_east_north_whatever_its_heading() {
 fn cpm_v1_from_a_vehicle_is_in_its_body_frame() {
     // Heading north: x forward = north, y left = west.
     let s = sender(StationType::PassengerCar, 0.0, 4.0);
-    let m = measure_object(&v1_object(10.0, 5.0), &s).unwrap();
+    let m = measure_object(&v1_object(10.0, 5.0), &s, &CpmConventions::default()).unwrap();
     assert_close(position(&m), Vector2::new(-5.0, 10.0));
     assert!((m.strips[0].h()[1] - 1.0).abs() < TOL, "{:?}", m.strips[0]);
     assert!((m.strips[0].y() - 10.0).abs() < TOL);
@@ -182,7 +182,7 @@ fn cpm_v1_from_a_vehicle_is_in_its_body_frame() {
     // Heading east: x = east, y = north.
     let s = sender(StationType::PassengerCar, 90.0, 4.0);
     assert_close(
-        position(&measure_object(&v1_object(10.0, 5.0), &s).unwrap()),
+        position(&measure_object(&v1_object(10.0, 5.0), &s, &CpmConventions::default()).unwrap()),
         Vector2::new(10.0, 5.0),
     );
 }
@@ -207,7 +207,7 @@ fn every_object_ref_point_offsets_to_the_box_centre() {
         assert_eq!(ObjectRefPoint::from_code(code as u8), Some(rp));
         let mut o = v1_object(10.0, 5.0);
         o.reference_point = rp;
-        let m = measure_object(&o, &s).unwrap();
+        let m = measure_object(&o, &s, &CpmConventions::default()).unwrap();
         assert_close(position(&m), Vector2::new(e, n));
     }
     assert_eq!(ObjectRefPoint::from_code(9), None);
@@ -222,7 +222,7 @@ fn object_ref_point_follows_the_object_yaw() {
     o.yaw_deg = exact(90.0);
     o.reference_point = ObjectRefPoint::TopLeft;
     assert_close(
-        position(&measure_object(&o, &s).unwrap()),
+        position(&measure_object(&o, &s, &CpmConventions::default()).unwrap()),
         Vector2::new(11.0, 3.0),
     );
     // Same report from a vehicle heading east (body = east/north) gives the same centre. From a
@@ -230,12 +230,12 @@ fn object_ref_point_follows_the_object_yaw() {
     // with its left to the south, centre = point - 2 m west - 1 m south = (-3, 11).
     let s = sender(StationType::PassengerCar, 90.0, 4.0);
     assert_close(
-        position(&measure_object(&o, &s).unwrap()),
+        position(&measure_object(&o, &s, &CpmConventions::default()).unwrap()),
         Vector2::new(11.0, 3.0),
     );
     let s = sender(StationType::PassengerCar, 0.0, 4.0);
     assert_close(
-        position(&measure_object(&o, &s).unwrap()),
+        position(&measure_object(&o, &s, &CpmConventions::default()).unwrap()),
         Vector2::new(-3.0, 11.0),
     );
 }
@@ -246,7 +246,7 @@ fn cpm_v1_yaw_is_counter_clockwise_from_the_sender_axis() {
     let s = sender(StationType::PassengerCar, 90.0, 4.0);
     let mut o = v1_object(10.0, 0.0);
     o.yaw_deg = exact(90.0);
-    let m = measure_object(&o, &s).unwrap();
+    let m = measure_object(&o, &s, &CpmConventions::default()).unwrap();
     assert!(
         (m.heading.theta() - FRAC_PI_2).abs() < 1e-9,
         "{:?}",
@@ -254,7 +254,7 @@ fn cpm_v1_yaw_is_counter_clockwise_from_the_sender_axis() {
     );
     // Sender heading 359.9 (just west of north, yaw pi/2 + 0.1 deg); object yaw 90 -> west-ish.
     let s = sender(StationType::PassengerCar, 359.9, 4.0);
-    let m = measure_object(&o, &s).unwrap();
+    let m = measure_object(&o, &s, &CpmConventions::default()).unwrap();
     let expected = PI + 0.1_f64.to_radians() - 2.0 * PI;
     assert!(
         (m.heading.theta() - expected).abs() < 1e-9,
@@ -271,7 +271,7 @@ fn cpm_v1_vehicle_speeds_are_relative_to_the_sender() {
     // An object 10 m ahead closing at 10 m/s relative is standing still.
     let mut o = v1_object(10.0, 0.0);
     o.velocity = exact_cartesian(-10.0, 0.0);
-    let m = measure_object(&o, &s).unwrap();
+    let m = measure_object(&o, &s, &CpmConventions::default()).unwrap();
     assert!(
         m.strips[2].y().abs() < TOL && m.strips[2].r() < TOL,
         "{:?}",
@@ -279,7 +279,7 @@ fn cpm_v1_vehicle_speeds_are_relative_to_the_sender() {
     );
     // Moving left at 3 m/s relative: ground velocity (-3, 10), speed sqrt(109).
     o.velocity = exact_cartesian(0.0, 3.0);
-    let m = measure_object(&o, &s).unwrap();
+    let m = measure_object(&o, &s, &CpmConventions::default()).unwrap();
     assert!(
         (m.strips[2].y() - 109.0_f64.sqrt()).abs() < TOL,
         "{:?}",
@@ -308,7 +308,7 @@ fn cpm_v2_is_east_north_at_the_reference_position_for_vehicles_too() {
         reference_point: ObjectRefPoint::Mid,
         classification: Vec::new(),
     };
-    let m = measure_object(&o, &s).unwrap();
+    let m = measure_object(&o, &s, &CpmConventions::default()).unwrap();
     assert_close(position(&m), Vector2::new(3.0, 4.0));
     // zAngle 90: counter-clockwise from east = north.
     assert!((m.heading.theta() - FRAC_PI_2).abs() < 1e-9);
@@ -316,7 +316,12 @@ fn cpm_v2_is_east_north_at_the_reference_position_for_vehicles_too() {
     assert_eq!(m.time_offset_s, -0.05);
     assert!((m.footprint.length.mid_m() - 4.0).abs() < TOL);
     // Without zAngle the heading comes from the polar velocity direction (180 = west).
-    let m = measure_object(&ObjectView { yaw_deg: None, ..o }, &s).unwrap();
+    let m = measure_object(
+        &ObjectView { yaw_deg: None, ..o },
+        &s,
+        &CpmConventions::default(),
+    )
+    .unwrap();
     assert!(m.fallbacks.object_yaw);
     assert!(
         (m.heading.theta().abs() - PI).abs() < 1e-9,
@@ -328,7 +333,7 @@ fn cpm_v2_is_east_north_at_the_reference_position_for_vehicles_too() {
 #[test]
 fn cpm_v1_dimension_two_is_the_length_and_one_the_width() {
     let s = sender(StationType::RoadSideUnit, 0.0, 0.0);
-    let m = measure_object(&v1_object(0.0, 0.0), &s).unwrap();
+    let m = measure_object(&v1_object(0.0, 0.0), &s, &CpmConventions::default()).unwrap();
     assert!((m.footprint.length.mid_m() - 4.0).abs() < TOL);
     assert!((m.footprint.width.mid_m() - 2.0).abs() < TOL);
 }
@@ -353,7 +358,7 @@ fn confidences_become_hard_bounds_by_the_configured_scale() {
         value: 5.0,
         confidence: Some(0.5),
     });
-    let m = measure_object(&o, &s).unwrap();
+    let m = measure_object(&o, &s, &CpmConventions::default()).unwrap();
     for strip in &m.strips[..2] {
         assert!((strip.r() - 3.0).abs() < 1e-4, "{strip:?}");
         assert!(strip.r() >= 3.0);

@@ -16,9 +16,11 @@ use proptest::prelude::*;
 use v2xgw_frames::geodesy::{ecef_to_enu_rotation, ecef_to_geodetic, geodetic_to_ecef};
 use v2xgw_frames::{
     heading_deg_from_yaw_rad, measure_object, measure_object_along, offset_signs,
-    station_observation, Geodetic, LocalTangentFrame, ObjectRefPoint, ObjectView, Observation,
-    PositionConfidence, SenderFrame, StationBounds, StationPose, StationType, Strip, StripAxes,
+    station_observation, CpmConventions, DimensionOrder, Geodetic, LocalTangentFrame,
+    ObjectRefPoint, ObjectView, Observation, PositionConfidence, SenderFrame, StationBounds,
+    StationPose, StationType, Strip, StripAxes,
 };
+use v2xgw_frames::{MeasurementTimeSign, ReferencePointPolicy, VelocityConvention, YawConvention};
 use v2xgw_its::{Measured, ObjectFrame, ObjectVelocity};
 
 const SCALE: f64 = 2.0;
@@ -243,25 +245,86 @@ fn drop_confidence(m: &mut Option<Measured>) {
 }
 
 fn v1_report(w: &World, o: &Object, n: &Noise) -> ObjectView {
+    v1_report_as(w, o, n, &Writer::default())
+}
+
+/// How a CPM v1 sender writes its objects: the conventions it follows, and whether it labels
+/// every reported point `mid` (the point itself is the one of `Noise::ref_point`).
+#[derive(Debug, Clone, Copy, Default)]
+struct Writer {
+    conventions: CpmConventions,
+    every_point_labelled_mid: bool,
+    /// How long before the message's generation every object is measured, ms.
+    measured_before_ms: i16,
+}
+
+prop_compose! {
+    fn writer()(
+        velocity in proptest::sample::select(VelocityConvention::ALL),
+        dimensions in proptest::sample::select(DimensionOrder::ALL),
+        measurement_time in proptest::sample::select(MeasurementTimeSign::ALL),
+        yaw in proptest::sample::select(YawConvention::ALL),
+        every_point_labelled_mid in any::<bool>(),
+    ) -> Writer {
+        Writer {
+            conventions: CpmConventions {
+                velocity,
+                dimensions,
+                measurement_time,
+                yaw,
+                reference_point: if every_point_labelled_mid {
+                    ReferencePointPolicy::Unknown
+                } else {
+                    ReferencePointPolicy::Trust
+                },
+            },
+            every_point_labelled_mid,
+            measured_before_ms: 80,
+        }
+    }
+}
+
+/// What a CPM v1 sender writing as `writer` reports of `o`.
+fn v1_report_as(w: &World, o: &Object, n: &Noise, writer: &Writer) -> ObjectView {
+    let c = &writer.conventions;
     let rp = ObjectRefPoint::from_code(n.ref_point).unwrap();
     let (sx, sy) = offset_signs(rp);
     // The reported point on the object, in the reporting frame.
     let point = o.centre_m
         + Rotation2::new(o.yaw_rad) * Vector2::new(sx * 0.5 * o.length_m, sy * 0.5 * o.width_m);
     let d = noisy(point, n.distance_conf_m, n.distance_u);
-    // Velocity relative to the sender, in its true body axes (RSU: east/north, at rest).
-    let v_rel = if w.rsu {
-        o.velocity_local_mps
-    } else {
-        let own =
-            Vector2::new(w.true_yaw_local_rad.cos(), w.true_yaw_local_rad.sin()) * w.true_speed_mps;
-        Rotation2::new(-w.true_yaw_local_rad) * (o.velocity_local_mps - own)
+    // The reporting frame's true yaw in the sender's local plane (RSU: east).
+    let frame_yaw = if w.rsu { 0.0 } else { w.true_yaw_local_rad };
+    let to_frame = Rotation2::new(-frame_yaw);
+    let v_written = match c.velocity {
+        // Relative to the sender, in its true body axes (an RSU stands still).
+        VelocityConvention::Relative => {
+            let own = Vector2::new(frame_yaw.cos(), frame_yaw.sin()) * w.true_speed_mps;
+            to_frame * (o.velocity_local_mps - own)
+        }
+        VelocityConvention::GroundBody => to_frame * o.velocity_local_mps,
+        VelocityConvention::GroundEastNorth => o.velocity_local_mps,
     };
-    let v = noisy(v_rel, n.speed_conf_mps, n.speed_u);
-    let dims = noisy(Vector2::new(o.width_m, o.length_m), n.dim_conf_m, n.dim_u);
+    let v = noisy(v_written, n.speed_conf_mps, n.speed_u);
+    let yaw_written_rad = match c.yaw {
+        YawConvention::CounterClockwise => o.yaw_rad,
+        YawConvention::Clockwise => -o.yaw_rad,
+        YawConvention::EastCounterClockwise => frame_yaw + o.yaw_rad,
+    };
+    // (planarObjectDimension1, planarObjectDimension2), which the view reads as (width,
+    // length).
+    let written = match c.dimensions {
+        DimensionOrder::WidthLength => Vector2::new(o.width_m, o.length_m),
+        DimensionOrder::LengthWidth => Vector2::new(o.length_m, o.width_m),
+    };
+    let dims = noisy(written, n.dim_conf_m, n.dim_u);
+    let measurement_delta_ms = match c.measurement_time {
+        MeasurementTimeSign::MeasuredMinusGenerated => -writer.measured_before_ms,
+        MeasurementTimeSign::GeneratedMinusMeasured => writer.measured_before_ms,
+    };
     ObjectView {
         object_id: Some(1),
-        measurement_delta_ms: 0,
+        measurement_delta_ms,
         frame: ObjectFrame::SenderReferencePoint,
         x_m: Some(measured(d.x, n.distance_conf_m.x)),
         y_m: Some(measured(d.y, n.distance_conf_m.y)),
@@ -271,14 +334,18 @@ fn v1_report(w: &World, o: &Object, n: &Noise) -> ObjectView {
             y_mps: measured(v.y, n.speed_conf_mps.y),
         }),
         yaw_deg: Some(measured(
-            (o.yaw_rad.to_degrees() + within(n.yaw_u, SCALE * n.yaw_conf_deg)).rem_euclid(360.0),
+            (yaw_written_rad.to_degrees() + within(n.yaw_u, SCALE * n.yaw_conf_deg))
+                .rem_euclid(360.0),
             n.yaw_conf_deg,
         )),
-        // planarObjectDimension1 is the width, planarObjectDimension2 the length.
         length_m: Some(measured(dims.y.max(0.0), n.dim_conf_m.y)),
         width_m: Some(measured(dims.x.max(0.0), n.dim_conf_m.x)),
         height_m: None,
-        reference_point: rp,
+        reference_point: if writer.every_point_labelled_mid {
+            ObjectRefPoint::Mid
+        } else {
+            rp
+        },
         classification: Vec::new(),
     }
 }
@@ -372,10 +439,22 @@ proptest! {
     fn cpm_v1_strips_contain_the_true_state(w in world(), o in object(), n in noise()) {
         let f = frame();
         let s = SenderFrame::resolve(&w.reported, &f, &bounds()).unwrap();
-        let m = measure_object(&v1_report(&w, &o, &n), &s).unwrap();
+        let m = measure_object(&v1_report(&w, &o, &n), &s, &CpmConventions::default()).unwrap();
         let (x, yaw) = truth(&w, &o, !w.rsu);
         assert_contains(&m, &x, Some(yaw), &o);
         prop_assert!(!m.fallbacks.any(), "{:?}", m.fallbacks);
+    }
+
+    #[test]
+    fn cpm_v1_read_with_its_sender_s_conventions_contains_the_true_state(
+        w in world(), o in object(), n in noise(), writer in writer(),
+    ) {
+        let s = SenderFrame::resolve(&w.reported, &frame(), &bounds()).unwrap();
+        let report = v1_report_as(&w, &o, &n, &writer);
+        let m = measure_object(&report, &s, &writer.conventions).unwrap();
+        let (x, yaw) = truth(&w, &o, !w.rsu);
+        assert_contains(&m, &x, Some(yaw), &o);
+        prop_assert_eq!(m.time_offset_s, -f64::from(writer.measured_before_ms) / 1000.0);
     }
 
     #[test]
@@ -440,7 +519,7 @@ proptest! {
             r.velocity = None;
         }
         let s = SenderFrame::resolve(&w.reported, &frame(), &bounds()).unwrap();
-        let m = measure_object(&r, &s).unwrap();
+        let m = measure_object(&r, &s, &CpmConventions::default()).unwrap();
         let (x, yaw) = truth(&w, &o, !w.rsu);
         assert_contains(&m, &x, (!bit(3) || aligned).then_some(yaw), &o);
         prop_assert_eq!(m.fallbacks.object_yaw, bit(3));
@@ -457,7 +536,7 @@ proptest! {
     ) {
         let f = frame();
         let s = SenderFrame::resolve(&w.reported, &f, &bounds()).unwrap();
-        let m = measure_object(&v2_report(&o, &n, polar), &s).unwrap();
+        let m = measure_object(&v2_report(&o, &n, polar), &s, &CpmConventions::default()).unwrap();
         let (x, yaw) = truth(&w, &o, false);
         assert_contains(&m, &x, Some(yaw), &o);
         prop_assert!(!m.fallbacks.any(), "{:?}", m.fallbacks);
@@ -495,8 +574,8 @@ proptest! {
         let f = frame();
         let s = SenderFrame::resolve(&w.reported, &f, &bounds()).unwrap();
         let report = v1_report(&w, &o, &n);
-        let tight = measure_object_along(&report, &s, StripAxes::Sender).unwrap();
-        let aabb = measure_object_along(&report, &s, StripAxes::EastNorth).unwrap();
+        let tight = measure_object_along(&report, &s, &CpmConventions::default(), StripAxes::Sender).unwrap();
+        let aabb = measure_object_along(&report, &s, &CpmConventions::default(), StripAxes::EastNorth).unwrap();
         let (re, rn) = (aabb.strips[0].r(), aabb.strips[1].r());
         for strip in &tight.strips[..2] {
             // The box's extent along h_i.
@@ -529,8 +608,8 @@ proptest! {
             y_m: Some(measured(y, conf.1)),
             ..bare_v1_object()
         };
-        let tight = measure_object_along(&o, &s, StripAxes::Sender).unwrap();
-        let aabb = measure_object_along(&o, &s, StripAxes::EastNorth).unwrap();
+        let tight = measure_object_along(&o, &s, &CpmConventions::default(), StripAxes::Sender).unwrap();
+        let aabb = measure_object_along(&o, &s, &CpmConventions::default(), StripAxes::EastNorth).unwrap();
         let ratio = area(&tight) / area(&aabb);
         let rotation = (2.0 * s.yaw_enu_rad()).sin().abs();
         // (Near-aligned senders can come out a hair above 1: the heading-error arc is not a
@@ -601,8 +680,10 @@ fn rotated_vehicle_strips_are_strictly_narrower_than_the_axis_aligned_box() {
         y_m: Some(measured(0.0, 1.0)),
         ..bare_v1_object()
     };
-    let tight = measure_object_along(&o, &s, StripAxes::Sender).unwrap();
-    let aabb = measure_object_along(&o, &s, StripAxes::EastNorth).unwrap();
+    let tight =
+        measure_object_along(&o, &s, &CpmConventions::default(), StripAxes::Sender).unwrap();
+    let aabb =
+        measure_object_along(&o, &s, &CpmConventions::default(), StripAxes::EastNorth).unwrap();
     for strip in &tight.strips[..2] {
         assert!((strip.r() - 2.0).abs() < 1e-9, "{strip:?}");
     }

@@ -7,7 +7,8 @@
 //! - [`MessageType`]: which facilities message (CAM, CPM v1, CPM v2, DENM);
 //! - [`MessageView`]: a message's sender, time, reference position and perceived objects;
 //! - [`ObjectView`] with [`ObjectFrame`], [`ObjectRefPoint`], [`ObjectVelocity`],
-//!   [`Measured`] and [`ObjectClass`]: one perceived object, CPM v1 and v2 alike.
+//!   [`Measured`] and [`ObjectClass`]: one perceived object, CPM v1 and v2 alike;
+//! - [`named_enum!`]: the shape of an enum whose variants have configuration names.
 //!
 //! Every "unavailable" (or out-of-range) value is `None`, never a number; names carry their
 //! units (`_m`, `_mps`, `_deg`, `_ms`).
@@ -15,6 +16,7 @@
 #![warn(missing_docs)]
 
 mod message;
+mod named_enum;
 mod object;
 mod station;
 

@@ -1,7 +1,7 @@
 //! Typed errors of the link layers: every variant names the layer and the byte offset (from the
 //! start of the datagram or captured frame) where the problem was found.
 
-named_enum! {
+v2xgw_its::named_enum! {
     /// One protocol layer between the UDP datagram (or captured frame) and the facilities PDU.
     pub enum Layer {
         /// Commsignia Capture Protocol record header.

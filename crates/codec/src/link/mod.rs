@@ -27,7 +27,7 @@ use std::str::FromStr;
 pub use build::{build, BuildError};
 pub use error::{Layer, LinkError};
 
-named_enum! {
+v2xgw_its::named_enum! {
     /// How the bytes of one datagram (or captured frame) are framed.
     pub enum Framing {
         /// C2P record, then 802.11 + LLC/SNAP, GN, BTP, PDU (Commsignia, UDP 7943).

@@ -1,8 +1,28 @@
 //! Fieldless enums whose variants have stable snake_case names, shared by logs, metrics, JSON
 //! and configuration.
 
-/// Declares the enum (serialised by those names), `ALL` (every variant, in declaration
-/// order), `name()` and `Display` (the name).
+/// Declares a fieldless enum whose variants have stable names: the enum (serialised by those
+/// names; the calling crate needs `serde` with `derive`), `ALL` (every variant, in declaration
+/// order), `name()` and `Display` (the name). Attributes before `pub enum`, such as doc
+/// comments or `#[derive(Default)]`, go on the enum; those before a variant, on the variant.
+///
+/// ```
+/// v2xgw_its::named_enum! {
+///     /// Which way round.
+///     #[derive(Default)]
+///     pub enum Order {
+///         /// The usual way.
+///         #[default]
+///         Forward = "forward",
+///         /// The other.
+///         Backward = "backward",
+///     }
+/// }
+/// assert_eq!(Order::ALL, &[Order::Forward, Order::Backward]);
+/// assert_eq!(Order::default().name(), "forward");
+/// assert_eq!(Order::Backward.to_string(), "backward");
+/// ```
+#[macro_export]
 macro_rules! named_enum {
     (
         $(#[$meta:meta])*

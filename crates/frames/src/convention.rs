@@ -1,0 +1,253 @@
+//! How a sender fills the CPM fields that public implementations write differently, so that
+//! each sender's objects are read the way it meant them.
+//!
+//! The default of every field is the standards' literal reading (TR 103 562 for CPM v1; the
+//! CDD for the measurement time of both versions). What implementations write instead, as
+//! checked in their public sources (see `config/README.md`, `[cpm_conventions]`):
+//!
+//! | field | literal reading | other readings in the field |
+//! |---|---|---|
+//! | `xSpeed`/`ySpeed` (vehicle) | relative to the sender, body axes | ground velocity in body axes; ground velocity east/north |
+//! | `planarObjectDimension1`/`2` | 1 width, 2 length | 1 length, 2 width |
+//! | `timeOfMeasurement`, `measurementDeltaTime` | measured minus generated | generated minus measured |
+//! | `objectRefPoint` | the named point of the box | front-bumper positions labelled `mid` |
+//! | `yawAngle` | counter-clockwise from the frame's x axis | clockwise; counter-clockwise from east |
+//!
+//! Only CPM v1 objects are affected, except the measurement time, whose sign CPM v2 can get
+//! wrong too. An RSU reports CPM v1 in east/north axes and stands still, so the velocity and
+//! yaw readings that differ only for a moving, turning body frame coincide for it.
+
+use std::collections::HashMap;
+
+use serde::{Deserialize, Serialize};
+use v2xgw_its::StationType;
+
+/// How a sender fills the CPM fields that implementations write differently.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CpmConventions {
+    /// What a CPM v1 vehicle's `xSpeed`/`ySpeed` are.
+    pub velocity: VelocityConvention,
+    /// Which of `planarObjectDimension1`/`2` is the length (CPM v1).
+    pub dimensions: DimensionOrder,
+    /// The sign of `timeOfMeasurement` (CPM v1) and `measurementDeltaTime` (CPM v2).
+    pub measurement_time: MeasurementTimeSign,
+    /// What `yawAngle` is measured from, and which way (CPM v1).
+    pub yaw: YawConvention,
+    /// Whether `objectRefPoint` is trusted (CPM v1).
+    pub reference_point: ReferencePointPolicy,
+}
+
+v2xgw_its::named_enum! {
+    /// What a CPM v1 vehicle sender's `xSpeed`/`ySpeed` are.
+    #[derive(Default)]
+    pub enum VelocityConvention {
+        /// The TR's reading: the object's velocity relative to the moving sender, in its body
+        /// axes (x forward, y left); the ground velocity adds the sender's own.
+        #[default]
+        Relative = "relative",
+        /// The ground velocity, in the sender's body axes.
+        GroundBody = "ground_body",
+        /// The ground velocity, in east/north axes.
+        GroundEastNorth = "ground_east_north",
+    }
+}
+
+v2xgw_its::named_enum! {
+    /// Which CPM v1 planar dimension is the object's length.
+    #[derive(Default)]
+    pub enum DimensionOrder {
+        /// The TR's reading: dimension 1 across the yaw (width), dimension 2 along it (length).
+        #[default]
+        WidthLength = "width_length",
+        /// Dimension 1 is the length, dimension 2 the width.
+        LengthWidth = "length_width",
+    }
+}
+
+v2xgw_its::named_enum! {
+    /// The sign of a perceived object's measurement time.
+    #[derive(Default)]
+    pub enum MeasurementTimeSign {
+        /// The TR's and the CDD's reading: time of measurement minus the message's reference
+        /// time, so an object measured before the message was generated has a negative value.
+        #[default]
+        MeasuredMinusGenerated = "measured_minus_generated",
+        /// The reverse: positive for an object measured before generation.
+        GeneratedMinusMeasured = "generated_minus_measured",
+    }
+}
+
+v2xgw_its::named_enum! {
+    /// What a CPM v1 `yawAngle` is measured from, and which way.
+    #[derive(Default)]
+    pub enum YawConvention {
+        /// The TR's reading: counter-clockwise from the reporting frame's x axis.
+        #[default]
+        CounterClockwise = "counter_clockwise",
+        /// Clockwise from the reporting frame's x axis.
+        Clockwise = "clockwise",
+        /// Counter-clockwise from east, whatever the reporting frame (an absolute map yaw).
+        EastCounterClockwise = "east_counter_clockwise",
+    }
+}
+
+v2xgw_its::named_enum! {
+    /// Whether a CPM v1 `objectRefPoint` is trusted.
+    #[derive(Default)]
+    pub enum ReferencePointPolicy {
+        /// The reported position is the named point of the object's box.
+        #[default]
+        Trust = "trust",
+        /// The reported position is some point of the box, whatever the code says: the box
+        /// centre is then anywhere within half the largest length and width of it, along the
+        /// object's axes.
+        Unknown = "unknown",
+    }
+}
+
+/// Some of a sender's conventions (a configuration table): each one given replaces the one
+/// it applies over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConventionOverrides {
+    /// See [`CpmConventions::velocity`].
+    pub velocity: Option<VelocityConvention>,
+    /// See [`CpmConventions::dimensions`].
+    pub dimensions: Option<DimensionOrder>,
+    /// See [`CpmConventions::measurement_time`].
+    pub measurement_time: Option<MeasurementTimeSign>,
+    /// See [`CpmConventions::yaw`].
+    pub yaw: Option<YawConvention>,
+    /// See [`CpmConventions::reference_point`].
+    pub reference_point: Option<ReferencePointPolicy>,
+}
+
+impl ConventionOverrides {
+    /// `base` with every convention given here replacing its own.
+    pub fn over(&self, base: CpmConventions) -> CpmConventions {
+        CpmConventions {
+            velocity: self.velocity.unwrap_or(base.velocity),
+            dimensions: self.dimensions.unwrap_or(base.dimensions),
+            measurement_time: self.measurement_time.unwrap_or(base.measurement_time),
+            yaw: self.yaw.unwrap_or(base.yaw),
+            reference_point: self.reference_point.unwrap_or(base.reference_point),
+        }
+    }
+}
+
+/// The conventions of every sender: the literal readings, overridden for all senders, then
+/// per station type, then per station id (each override replacing only what it gives).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct SenderConventions {
+    /// Over the literal readings, for every sender.
+    pub default: ConventionOverrides,
+    /// Over `default`, per station type.
+    pub station_types: HashMap<StationType, ConventionOverrides>,
+    /// Over its type's, per station id.
+    pub stations: HashMap<u32, ConventionOverrides>,
+}
+
+impl SenderConventions {
+    /// The conventions of station `station_id` of type `station_type` (a reserved code: those
+    /// of `Unknown`).
+    pub fn for_sender(&self, station_id: u32, station_type: StationType) -> CpmConventions {
+        let mut conventions = self.default.over(CpmConventions::default());
+        if let Some(of_type) = self.station_types.get(&station_type.configured_as()) {
+            conventions = of_type.over(conventions);
+        }
+        if let Some(of_station) = self.stations.get(&station_id) {
+            conventions = of_station.over(conventions);
+        }
+        conventions
+    }
+}
+
+impl MeasurementTimeSign {
+    /// Time of measurement minus the message's reference time, seconds, from the reported
+    /// milliseconds.
+    pub fn offset_s(self, reported_ms: i16) -> f64 {
+        let ms = f64::from(reported_ms);
+        match self {
+            MeasurementTimeSign::MeasuredMinusGenerated => ms / 1000.0,
+            MeasurementTimeSign::GeneratedMinusMeasured => -ms / 1000.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_is_the_literal_reading_and_an_empty_table_gives_it() {
+        let literal = CpmConventions {
+            velocity: VelocityConvention::Relative,
+            dimensions: DimensionOrder::WidthLength,
+            measurement_time: MeasurementTimeSign::MeasuredMinusGenerated,
+            yaw: YawConvention::CounterClockwise,
+            reference_point: ReferencePointPolicy::Trust,
+        };
+        assert_eq!(CpmConventions::default(), literal);
+        let parsed: CpmConventions = serde_json::from_str("{}").unwrap();
+        assert_eq!(parsed, literal);
+        let parsed: CpmConventions =
+            serde_json::from_str(r#"{"velocity": "ground_east_north", "yaw": "clockwise"}"#)
+                .unwrap();
+        assert_eq!(parsed.velocity, VelocityConvention::GroundEastNorth);
+        assert_eq!(parsed.yaw, YawConvention::Clockwise);
+        assert!(serde_json::from_str::<CpmConventions>(r#"{"speed": "relative"}"#).is_err());
+    }
+
+    #[test]
+    fn a_station_id_overrides_its_type_which_overrides_the_default_key_by_key() {
+        let conventions = SenderConventions {
+            default: ConventionOverrides {
+                dimensions: Some(DimensionOrder::LengthWidth),
+                ..Default::default()
+            },
+            station_types: HashMap::from([(
+                StationType::PassengerCar,
+                ConventionOverrides {
+                    velocity: Some(VelocityConvention::GroundBody),
+                    yaw: Some(YawConvention::Clockwise),
+                    ..Default::default()
+                },
+            )]),
+            stations: HashMap::from([(
+                1003,
+                ConventionOverrides {
+                    yaw: Some(YawConvention::EastCounterClockwise),
+                    ..Default::default()
+                },
+            )]),
+        };
+        let car = conventions.for_sender(1003, StationType::PassengerCar);
+        assert_eq!(car.dimensions, DimensionOrder::LengthWidth);
+        assert_eq!(car.velocity, VelocityConvention::GroundBody);
+        assert_eq!(car.yaw, YawConvention::EastCounterClockwise);
+        assert_eq!(car.reference_point, ReferencePointPolicy::Trust);
+        let other_car = conventions.for_sender(1004, StationType::PassengerCar);
+        assert_eq!(other_car.yaw, YawConvention::Clockwise);
+        // The id's table applies whatever type the station turns out to be.
+        let as_truck = conventions.for_sender(1003, StationType::HeavyTruck);
+        assert_eq!(as_truck.velocity, VelocityConvention::Relative);
+        assert_eq!(as_truck.yaw, YawConvention::EastCounterClockwise);
+        assert_eq!(
+            SenderConventions::default().for_sender(1, StationType::Other(200)),
+            CpmConventions::default()
+        );
+    }
+
+    #[test]
+    fn measured_before_generation_is_a_negative_offset_in_either_sign() {
+        assert_eq!(
+            MeasurementTimeSign::MeasuredMinusGenerated.offset_s(-80),
+            -0.08
+        );
+        assert_eq!(
+            MeasurementTimeSign::GeneratedMinusMeasured.offset_s(80),
+            -0.08
+        );
+    }
+}
