@@ -6,10 +6,8 @@
 
 mod common;
 
-use std::collections::BTreeMap;
-
-use common::{fused_objects, replay, source_road_user, truth_steps, zonotope, TruthGeometry};
-use v2xgw_sim::truth::TruthRoadUser;
+use common::replay;
+use common::truth_check::{check_replay, Simulated};
 
 #[test]
 fn replay_of_the_scenario_contains_the_truth_and_groups_each_road_user() {
@@ -46,28 +44,14 @@ fn other_stations_view_of_the_ego_is_flagged() {
 }
 
 /// Simulates the occluded crossing with its scenario text changed by `edit`, checks the replay
-/// against the truth ([`check_scenario`]) and returns the published objects.
+/// against the truth and returns the published objects.
 fn simulated_variant(name: &str, edit: impl Fn(&str) -> String) -> Vec<serde_json::Value> {
-    let dir = std::env::temp_dir().join(format!("v2xgw-scenario-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
     let text = std::fs::read_to_string(common::repo("config/scenarios/occluded_crossing.toml"))
         .expect("scenario");
-    let scenario = dir.join("scenario.toml");
-    std::fs::write(&scenario, edit(&text)).expect("write scenario");
-    let (pcap, truth) = (dir.join("capture.pcap"), dir.join("truth.ndjson"));
-    let path = |p: &std::path::Path| p.to_str().expect("utf-8").to_owned();
-    let made = common::v2xgw(&[
-        "simulate",
-        &path(&scenario),
-        "--pcap",
-        &path(&pcap),
-        "--truth",
-        &path(&truth),
-    ]);
-    assert!(made.status.success(), "{}", made.stderr);
-    let objects = check_scenario(&path(&pcap), &path(&truth));
-    std::fs::remove_dir_all(&dir).expect("clean up");
-    objects
+    let simulated = Simulated::new(&format!("scenario-{name}"), &edit(&text));
+    let checked = simulated.check("config/v2xgw.toml");
+    checked.assert_sound();
+    checked.objects
 }
 
 /// The scenario with the passenger car (SV) sending CPM v2 instead of v1: CPM v2 names no
@@ -134,130 +118,7 @@ fn check_scenario(capture: &str, truth: &str) -> Vec<serde_json::Value> {
 
 /// [`check_scenario`] with another configuration file.
 fn check_scenario_with(capture: &str, truth: &str, config: &str) -> Vec<serde_json::Value> {
-    let output = replay(capture, config);
-    assert!(output.status.success(), "replay failed: {}", output.stderr);
-    let summary = output.summary();
-    assert_eq!(summary["balanced"], true, "{summary}");
-    assert_eq!(summary["accounting"]["rejected"], serde_json::json!({}));
-    assert_eq!(summary["failed_steps"], 0);
-
-    let truth = truth_steps(truth);
-    let objects = fused_objects(&output.stdout);
-    let mut checked = 0;
-    let mut stats: BTreeMap<String, Stats> = BTreeMap::new();
-    let mut ids: BTreeMap<String, Vec<u64>> = BTreeMap::new();
-    for object in &objects {
-        let time = object["time_its_ms"].as_f64().expect("time");
-        let Some(step) = truth.iter().find(|s| s.timestamp_its_ms as f64 == time) else {
-            continue; // the final flush, between truth steps
-        };
-        let users: Vec<&TruthRoadUser> = object["sources"]
-            .as_array()
-            .expect("sources")
-            .iter()
-            .map(|s| source_road_user(step, s).expect("every source names a road user"))
-            .collect();
-        let user = users[0];
-        assert!(
-            users.iter().all(|u| u.name == user.name),
-            "a fused object mixes road users at {time}: {:?}",
-            users.iter().map(|u| &u.name).collect::<Vec<_>>()
-        );
-        // The ego's own track is never published; other stations' view of it is, flagged.
-        assert_eq!(
-            object["flags"]["may_be_ego"] == true,
-            user.name == "ev",
-            "{} at {time}: may_be_ego is {}",
-            user.name,
-            object["flags"]["may_be_ego"]
-        );
-        let state = zonotope(&object["state_enu"]);
-        assert!(
-            state.contains(&user.state()).expect("3-D"),
-            "{} at {time}: truth {:?} outside the fused state set",
-            user.name,
-            user.state()
-        );
-        let occupancy = zonotope(&object["occupancy_enu"]);
-        for corner in user.corners() {
-            assert!(
-                occupancy.contains(&corner).expect("2-D"),
-                "{} at {time}: footprint corner {corner:?} outside the occupancy set",
-                user.name
-            );
-        }
-        let ego = step.road_user("ev").expect("the truth has the ev");
-        let state_ego = zonotope(&object["state_ego"]);
-        assert!(
-            state_ego.contains(&ego.to_ego(&user.state())).expect("3-D"),
-            "{} at {time}: truth outside the ego-frame state set",
-            user.name
-        );
-        let occupancy_ego = zonotope(&object["occupancy_ego"]);
-        for corner in user.corners() {
-            assert!(
-                occupancy_ego.contains(&ego.to_ego(&corner)).expect("2-D"),
-                "{} at {time}: corner outside the ego-frame occupancy set",
-                user.name
-            );
-        }
-        let centre = state.center();
-        stats.entry(user.name.clone()).or_default().add(
-            centre[0] - user.east_m,
-            centre[1] - user.north_m,
-            object["occupancy_enu"]["area_m2"].as_f64().expect("area"),
-            user.length_m * user.width_m,
-            users.len(),
-        );
-        ids.entry(user.name.clone())
-            .or_default()
-            .push(object["fused_id"].as_u64().expect("id"));
-        checked += 1;
-    }
-    println!("checked {checked} fused objects against the truth: 0 outside their sets");
-    println!("| road user | steps | sources (mean) | RMSE centre m | occupancy m^2 (mean) | footprint m^2 |");
-    for (name, s) in &stats {
-        println!(
-            "| {name} | {} | {:.2} | {:.3} | {:.2} | {:.2} |",
-            s.n,
-            s.sources as f64 / s.n as f64,
-            (s.squared / s.n as f64).sqrt(),
-            s.area / s.n as f64,
-            s.footprint
-        );
-    }
-    // The pedestrian (seen only by the SV and the RSU), the parked car and the SV are each
-    // published at (nearly) every step, each under one stable id once it is seen.
-    for name in ["pedestrian", "pv", "sv"] {
-        let seen = &ids[name];
-        assert!(
-            seen.len() >= 95,
-            "{name} published at only {} steps",
-            seen.len()
-        );
-        let changes = seen.windows(2).filter(|w| w[0] != w[1]).count();
-        assert_eq!(changes, 0, "{name}'s fused id changed: {seen:?}");
-    }
-    assert!(checked >= 290, "only {checked} objects checked");
-    objects
-}
-
-/// Per road user: counts for the table.
-#[derive(Default)]
-struct Stats {
-    n: usize,
-    squared: f64,
-    area: f64,
-    footprint: f64,
-    sources: usize,
-}
-
-impl Stats {
-    fn add(&mut self, de: f64, dn: f64, area: f64, footprint: f64, sources: usize) {
-        self.n += 1;
-        self.squared += de * de + dn * dn;
-        self.area += area;
-        self.footprint = footprint;
-        self.sources += sources;
-    }
+    let checked = check_replay(capture, truth, config);
+    checked.assert_sound();
+    checked.objects
 }

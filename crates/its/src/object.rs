@@ -72,6 +72,11 @@ impl ObjectRefPoint {
         ]
     };
 
+    /// The ASN.1 integer (0..8): the variants are declared in code order.
+    pub const fn code(self) -> u8 {
+        self as u8
+    }
+
     /// From the ASN.1 integer (0..8); other codes give `None`.
     pub fn from_code(code: u8) -> Option<Self> {
         Self::ALL.get(usize::from(code)).copied()

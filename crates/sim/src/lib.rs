@@ -48,6 +48,7 @@ mod noise;
 mod report;
 pub mod scenario;
 pub mod truth;
+mod writer;
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -57,7 +58,7 @@ use anyhow::Context;
 use nalgebra::Vector2;
 use v2xgw_codec::header::port;
 use v2xgw_codec::{encode, ItsMessage};
-use v2xgw_frames::{Geodetic, LocalTangentFrame, StationBounds, StationType};
+use v2xgw_frames::{Geodetic, LocalTangentFrame, ObjectRefPoint, StationBounds, StationType};
 
 use capture::Envelope;
 use geometry::{observe, ReportFrame, StationGeometry};
@@ -300,13 +301,18 @@ pub fn simulate(scenario: &Scenario, seed: u64) -> anyhow::Result<Simulation> {
                     CpmVersion::V1 if !station.is_rsu() => ReportFrame::Body,
                     _ => ReportFrame::EastNorth,
                 };
+                // Objects are measured a while before generation (never before step 0), from
+                // where the station is at generation.
+                let writes = &station.writes;
+                let age_ms = writes.measured_before_ms.min(t_ms);
+                let measurement_delta_ms = writes.measurement_delta_ms(age_ms)?;
                 let mut objects: Vec<ObjectReport> = Vec::new();
                 let mut truth_objects = Vec::new();
                 for name in &station.perceives {
                     let user = scenario
                         .road_user(name)
                         .context("checked perceived road user")?;
-                    let state = &states[name.as_str()];
+                    let state = &state_at(user, t_ms - age_ms);
                     let distance_m = (Vector2::new(state.east_m, state.north_m)
                         - geometry.reference_enu_m)
                         .norm();
@@ -319,10 +325,22 @@ pub fn simulate(scenario: &Scenario, seed: u64) -> anyhow::Result<Simulation> {
                     let ids = &mut object_ids[index];
                     let next = u16::try_from(ids.len() + 1)?;
                     let object_id = *ids.entry(name.clone()).or_insert(next);
+                    let literal = observe(geometry, report_frame, state);
+                    let (exact, reference_point) = match version {
+                        CpmVersion::V1 => writes.write_v1(
+                            &literal,
+                            geometry,
+                            report_frame == ReportFrame::Body,
+                            user.length_m,
+                        ),
+                        CpmVersion::V2 => (literal, ObjectRefPoint::Mid),
+                    };
                     let truth = ObjectTruth {
                         object_id,
                         class: user.class,
-                        exact: observe(geometry, report_frame, state),
+                        exact,
+                        reference_point,
+                        measurement_delta_ms,
                         size: ObjectSize {
                             length_m: user.length_m,
                             width_m: user.width_m,
@@ -340,7 +358,9 @@ pub fn simulate(scenario: &Scenario, seed: u64) -> anyhow::Result<Simulation> {
                     });
                 }
                 let message = match version {
-                    CpmVersion::V1 => messages::cpm_v1(&origin, &reports[index], &objects)?,
+                    CpmVersion::V1 => {
+                        messages::cpm_v1(&origin, &reports[index], &objects, writes.dimensions)?
+                    }
                     CpmVersion::V2 => messages::cpm_v2(&origin, &reports[index], &objects)?,
                 };
                 messages.push((message, port::CPM, truth_objects));

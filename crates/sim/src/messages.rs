@@ -11,7 +11,7 @@ use v2xgw_codec::asn1::its_v2::{
 };
 use v2xgw_codec::cpm_v2::{CpmContainer, CpmV2};
 use v2xgw_codec::ItsMessage;
-use v2xgw_frames::StationType;
+use v2xgw_frames::{DimensionOrder, StationType};
 
 use super::motion::MotionState;
 use super::report::{ObjectReport, Reported, SelfReport};
@@ -213,11 +213,20 @@ fn v1_class(class: StationType) -> cpm1::ObjectClassClass {
     }
 }
 
-fn v1_object(o: &ObjectReport) -> anyhow::Result<cpm1::PerceivedObject> {
+fn v1_object(
+    o: &ObjectReport,
+    dimensions: DimensionOrder,
+) -> anyhow::Result<cpm1::PerceivedObject> {
+    // planarObjectDimension1 is the width (across the yaw), dimension2 the length, as the TR
+    // says; some senders write them the other way round.
+    let (dimension1, dimension2) = match dimensions {
+        DimensionOrder::WidthLength => (o.width, o.length),
+        DimensionOrder::LengthWidth => (o.length, o.width),
+    };
     Ok(cpm1::PerceivedObject::new(
         cpm1::Identifier(u8::try_from(o.object_id)?),
         None,
-        cpm1::TimeOfMeasurement(0),
+        cpm1::TimeOfMeasurement(o.measurement_delta_ms),
         None,
         cpm1::ObjectConfidence(90),
         reported(o.x)?,
@@ -230,11 +239,10 @@ fn v1_object(o: &ObjectReport) -> anyhow::Result<cpm1::PerceivedObject> {
         None,
         None,
         Some(reported(o.yaw)?),
-        // planarObjectDimension1 is the width (across the yaw), dimension2 the length.
-        Some(reported(o.width)?),
-        Some(reported(o.length)?),
+        Some(reported(dimension1)?),
+        Some(reported(dimension2)?),
         None,
-        cpm1::ObjectRefPoint(0),
+        cpm1::ObjectRefPoint(o.reference_point.code()),
         None,
         Some(cpm1::ObjectClassDescription(vec![cpm1::ObjectClass::new(
             cpm1::ClassConfidence(90),
@@ -245,11 +253,12 @@ fn v1_object(o: &ObjectReport) -> anyhow::Result<cpm1::PerceivedObject> {
 }
 
 /// A CPM v1: management container, the originating vehicle container (vehicles), and the
-/// perceived objects (none: no container).
+/// perceived objects (none: no container), their planar dimensions in `dimensions` order.
 pub fn cpm_v1(
     origin: &Originator,
     me: &SelfReport,
     objects: &[ObjectReport],
+    dimensions: DimensionOrder,
 ) -> anyhow::Result<ItsMessage> {
     let station_data = if origin.station_type.is_rsu() {
         None
@@ -281,7 +290,7 @@ pub fn cpm_v1(
     };
     let perceived = objects
         .iter()
-        .map(v1_object)
+        .map(|o| v1_object(o, dimensions))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let count = u8::try_from(perceived.len()).context("more than 255 objects")?;
     let parameters = cpm1::CpmParameters::new(
@@ -342,7 +351,7 @@ fn v2_class(class: StationType) -> cdd::ObjectClass {
 fn v2_object(o: &ObjectReport) -> anyhow::Result<cdd::PerceivedObject> {
     Ok(cdd::PerceivedObject::new(
         Some(cdd::Identifier2B(o.object_id)),
-        cdd::DeltaTimeMilliSecondSigned(0),
+        cdd::DeltaTimeMilliSecondSigned(o.measurement_delta_ms),
         cdd::CartesianPosition3dWithConfidence::new(reported(o.x)?, reported(o.y)?, None),
         Some(cdd::Velocity3dWithConfidence::cartesianVelocity(
             cdd::VelocityCartesian::new(reported(o.vx)?, reported(o.vy)?, None),

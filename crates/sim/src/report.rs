@@ -9,7 +9,7 @@
 
 use anyhow::{bail, ensure, Context};
 use nalgebra::{Matrix2, Vector2, Vector3};
-use v2xgw_frames::{Geodetic, LocalTangentFrame, PositionConfidence, StationType};
+use v2xgw_frames::{Geodetic, LocalTangentFrame, ObjectRefPoint, PositionConfidence, StationType};
 
 use super::geometry::{ExactObservation, StationGeometry};
 use super::noise::{Noise, WireUnit};
@@ -319,6 +319,10 @@ pub struct ObjectReport {
     pub length: Reported,
     /// Width.
     pub width: Reported,
+    /// The box point the position gives (CPM v1).
+    pub reference_point: ObjectRefPoint,
+    /// The measurement time field, ms (its sign as the sender writes it).
+    pub measurement_delta_ms: i16,
 }
 
 /// The true size of a perceived road user, m.
@@ -337,8 +341,12 @@ pub struct ObjectTruth {
     pub object_id: u16,
     /// Its class.
     pub class: StationType,
-    /// What the sender would measure without error.
+    /// What the sender would write without error.
     pub exact: ExactObservation,
+    /// The box point `exact` gives.
+    pub reference_point: ObjectRefPoint,
+    /// The measurement time field, ms.
+    pub measurement_delta_ms: i16,
     /// Its true size.
     pub size: ObjectSize,
 }
@@ -415,5 +423,7 @@ pub fn object_report(
         yaw,
         length,
         width,
+        reference_point: truth.reference_point,
+        measurement_delta_ms: truth.measurement_delta_ms,
     })
 }

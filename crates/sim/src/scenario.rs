@@ -10,6 +10,8 @@ use anyhow::{bail, ensure, Context};
 use serde::Deserialize;
 use v2xgw_frames::{StationBounds, StationType};
 
+use crate::writer::WriterStyle;
+
 /// A whole scenario file.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -186,6 +188,10 @@ pub struct Station {
     pub sensor_range_m: Option<f64>,
     /// `[stations.confidence]`: the confidences it reports.
     pub confidence: Confidences,
+    /// `[stations.writes]`: how it fills the CPM fields implementations write differently
+    /// (optional: the literal readings, objects measured at generation).
+    #[serde(default)]
+    pub writes: WriterStyle,
 }
 
 impl Station {
@@ -383,6 +389,10 @@ impl Scenario {
         if let Some(range) = s.sensor_range_m {
             ensure!(range > 0.0, "{at}: sensor_range_m must be > 0");
         }
+        ensure!(
+            s.writes.measured_before_ms <= 1000,
+            "{at}: writes.measured_before_ms must be <= 1000"
+        );
         Ok(())
     }
 }

@@ -1,0 +1,220 @@
+//! Senders that write CPM v1 the way other implementations do (`config/README.md`,
+//! `[cpm_conventions]`): the occluded crossing simulated with the side vehicle (SV, station
+//! 1003) writing one convention, and replayed with that convention declared. Every published
+//! set must contain the truth and every road user keep one fused id; read literally instead,
+//! the same capture misses or splits a road user, so each test could fail.
+//!
+//! The SV here has an RTK-grade receiver and a precise sensor: with the scenario's looser
+//! confidences a misread of a metre or two (a front point read as the centre) stays inside
+//! the bounds and shows nothing, which is sound but tests nothing.
+
+mod common;
+
+use common::truth_check::Simulated;
+
+const SCENARIO: &str = "config/scenarios/occluded_crossing.toml";
+const CONFIG: &str = "config/v2xgw.toml";
+
+/// The occluded crossing with a precise SV that has `[stations.writes]` `writes` (TOML keys),
+/// and every `(from, to)` of `edits` applied to the scenario (each `from` once in it).
+fn scenario_with_sv(writes: &str, edits: &[(&str, &str)]) -> String {
+    let text = std::fs::read_to_string(common::repo(SCENARIO)).expect("scenario");
+    let start = text.find("station_id = 1003").expect("the SV");
+    let end = text
+        .find("\n# RSU on a pole")
+        .expect("the RSU after the SV");
+    let precise = [
+        (
+            "position_semi_major_m = [0.8, 1.5]",
+            "position_semi_major_m = [0.1, 0.2]",
+        ),
+        (
+            "position_semi_minor_m = [0.5, 1.0]",
+            "position_semi_minor_m = [0.05, 0.1]",
+        ),
+        (
+            "object_distance_m = [0.3, 1.0]",
+            "object_distance_m = [0.1, 0.2]",
+        ),
+    ];
+    let mut sv = text[start..end].to_owned();
+    for (from, to) in precise {
+        assert_eq!(sv.matches(from).count(), 1, "`{from}` in the SV's block");
+        sv = sv.replacen(from, to, 1);
+    }
+    let mut text = format!(
+        "{}{sv}\n[stations.writes]\n{writes}\n{}",
+        &text[..start],
+        &text[end..]
+    );
+    for (from, to) in edits {
+        assert_eq!(text.matches(from).count(), 1, "`{from}` in the scenario");
+        text = text.replacen(from, to, 1);
+    }
+    text
+}
+
+/// [`scenario_with_sv`] without further edits.
+fn scenario_with_sv_writing(writes: &str) -> String {
+    scenario_with_sv(writes, &[])
+}
+
+/// The daemon configuration with `[cpm_conventions.1003]` `declared` (TOML keys).
+fn config_declaring_for_sv(declared: &str) -> String {
+    let text = std::fs::read_to_string(common::repo(CONFIG)).expect("config");
+    format!("{text}\n[cpm_conventions.1003]\n{declared}\n")
+}
+
+/// Simulates `scenario`, then replays it with `declared` for the SV (it must be sound) and
+/// with nothing declared (literal readings): returns the misses and duplicates of the latter.
+fn declared_is_sound_and_literal_fails(name: &str, scenario: &str, declared: &str) -> usize {
+    let simulated = Simulated::new(&format!("conventions-{name}"), scenario);
+    let config = simulated.config("declared.toml", &config_declaring_for_sv(declared));
+    simulated.check(&config).assert_sound();
+    let literal = simulated.check(CONFIG);
+    println!(
+        "{name}: read literally, {} misses and {} duplicates in {} objects",
+        literal.misses.len(),
+        literal.duplicates.len(),
+        literal.checked
+    );
+    literal.failures()
+}
+
+#[test]
+fn ground_velocity_in_east_north_axes_declared() {
+    let failures = declared_is_sound_and_literal_fails(
+        "ground-east-north",
+        &scenario_with_sv_writing("velocity = \"ground_east_north\""),
+        "velocity = \"ground_east_north\"",
+    );
+    assert!(
+        failures > 0,
+        "reading the SV's velocities as relative missed nothing"
+    );
+}
+
+#[test]
+fn ground_velocity_in_body_axes_declared() {
+    let failures = declared_is_sound_and_literal_fails(
+        "ground-body",
+        &scenario_with_sv_writing("velocity = \"ground_body\""),
+        "velocity = \"ground_body\"",
+    );
+    assert!(
+        failures > 0,
+        "reading the SV's velocities as relative missed nothing"
+    );
+}
+
+#[test]
+fn length_first_dimensions_declared() {
+    let failures = declared_is_sound_and_literal_fails(
+        "length-width",
+        &scenario_with_sv_writing("dimensions = \"length_width\""),
+        "dimensions = \"length_width\"",
+    );
+    assert!(
+        failures > 0,
+        "reading the SV's dimensions as (width, length) missed nothing"
+    );
+}
+
+#[test]
+fn measurement_times_positive_before_generation_declared() {
+    // Measured 500 ms before generation, and the SV sees the approaching truck too: read with
+    // the TR's sign, its objects seem measured 500 ms after generation, a second off, which
+    // puts the 8 m/s truck metres from where it was.
+    let failures = declared_is_sound_and_literal_fails(
+        "time-sign",
+        &scenario_with_sv(
+            "measurement_time = \"generated_minus_measured\"\nmeasured_before_ms = 500",
+            &[(
+                "perceives = [\"pedestrian\", \"pv\"]",
+                "perceives = [\"pedestrian\", \"pv\", \"ev\"]",
+            )],
+        ),
+        "measurement_time = \"generated_minus_measured\"",
+    );
+    assert!(
+        failures > 0,
+        "reading the SV's measurement times with the TR's sign missed nothing"
+    );
+}
+
+#[test]
+fn measured_before_generation_with_the_literal_sign_needs_nothing_declared() {
+    let text = scenario_with_sv_writing("measured_before_ms = 300");
+    let simulated = Simulated::new("conventions-time-literal", &text);
+    simulated.check(CONFIG).assert_sound();
+}
+
+#[test]
+fn clockwise_yaw_declared() {
+    let failures = declared_is_sound_and_literal_fails(
+        "yaw-clockwise",
+        // Seen from a southbound car, the scene's boxes lie at 0 or 180 deg, where clockwise
+        // and counter-clockwise agree: here the SV drives south-east.
+        &scenario_with_sv(
+            "yaw = \"clockwise\"",
+            &[("heading_deg = 180.0", "heading_deg = 135.0")],
+        ),
+        "yaw = \"clockwise\"",
+    );
+    assert!(
+        failures > 0,
+        "reading the SV's clockwise yaws counter-clockwise missed nothing"
+    );
+}
+
+#[test]
+fn absolute_map_yaw_declared() {
+    let failures = declared_is_sound_and_literal_fails(
+        "yaw-east",
+        &scenario_with_sv_writing("yaw = \"east_counter_clockwise\""),
+        "yaw = \"east_counter_clockwise\"",
+    );
+    assert!(
+        failures > 0,
+        "reading the SV's map yaws as body yaws missed nothing"
+    );
+}
+
+#[test]
+fn front_points_labelled_mid_read_as_unknown_points() {
+    let failures = declared_is_sound_and_literal_fails(
+        "front-as-mid",
+        &scenario_with_sv_writing("reference_point = \"front_as_mid\""),
+        "reference_point = \"unknown\"",
+    );
+    assert!(
+        failures > 0,
+        "trusting the SV's `mid` labels on front points missed nothing"
+    );
+}
+
+#[test]
+fn front_points_labelled_top_mid_need_nothing_declared() {
+    let text = scenario_with_sv_writing("reference_point = \"front_as_top_mid\"");
+    let simulated = Simulated::new("conventions-front-top-mid", &text);
+    simulated.check(CONFIG).assert_sound();
+}
+
+#[test]
+fn an_artery_like_sender_declared_by_its_station_type_and_overridden_by_id() {
+    // Every Artery-C reading at once, declared for passenger cars; a station-id table then
+    // overrides one key with the value it already has, as a fleet's exception would.
+    let writes = "velocity = \"ground_east_north\"\ndimensions = \"length_width\"\n\
+                  measurement_time = \"generated_minus_measured\"\nmeasured_before_ms = 200\n\
+                  reference_point = \"front_as_mid\"";
+    let simulated = Simulated::new("conventions-artery", &scenario_with_sv_writing(writes));
+    let text = std::fs::read_to_string(common::repo(CONFIG)).expect("config");
+    let declared = format!(
+        "{text}\n[cpm_conventions.passenger_car]\nvelocity = \"ground_east_north\"\n\
+         dimensions = \"length_width\"\nmeasurement_time = \"generated_minus_measured\"\n\
+         reference_point = \"unknown\"\n\n[cpm_conventions.1003]\nyaw = \"counter_clockwise\"\n"
+    );
+    let config = simulated.config("artery.toml", &declared);
+    simulated.check(&config).assert_sound();
+    assert!(simulated.check(CONFIG).failures() > 0);
+}
