@@ -11,6 +11,7 @@
 mod common;
 
 use common::truth_check::Simulated;
+use v2xgw_codec::MessageType;
 
 const SCENARIO: &str = "config/scenarios/occluded_crossing.toml";
 const CONFIG: &str = "config/v2xgw.toml";
@@ -65,19 +66,67 @@ fn config_declaring_for_sv(declared: &str) -> String {
     format!("{text}\n[cpm_conventions.1003]\n{declared}\n")
 }
 
-/// Simulates `scenario`, then replays it with `declared` for the SV (it must be sound) and
-/// with nothing declared (literal readings): returns the misses and duplicates of the latter.
-fn declared_is_sound_and_literal_fails(name: &str, scenario: &str, declared: &str) -> usize {
+/// The SV's station id.
+const SV: u32 = 1003;
+
+/// How a misread SV shows.
+#[derive(PartialEq)]
+enum Detected {
+    /// Suspect within 2 s of its first CPM, every set without an SV source containing the
+    /// truth.
+    Suspect,
+    /// Not suspect: its sets still meet the other sources' (see the test).
+    NotYet,
+}
+
+/// Simulates `scenario`, then replays it with `declared` for the SV (it must be sound, the SV
+/// not suspect) and with nothing declared (literal readings), which must show as `detected`
+/// says. Returns the literal reading's misses and duplicates.
+fn declared_is_sound_and_literal_fails(
+    name: &str,
+    scenario: &str,
+    declared: &str,
+    detected: Detected,
+) -> usize {
     let simulated = Simulated::new(&format!("conventions-{name}"), scenario);
     let config = simulated.config("declared.toml", &config_declaring_for_sv(declared));
-    simulated.check(&config).assert_sound();
+    let declared = simulated.check(&config);
+    declared.assert_sound();
+    assert_eq!(
+        declared.suspect_since_ms(SV),
+        None,
+        "the SV read right is suspect"
+    );
     let literal = simulated.check(CONFIG);
+    let first_cpm_ms = simulated.first_message_ms(SV, MessageType::CpmV1);
+    let suspect_after_ms = literal.suspect_since_ms(SV).map(|t| t - first_cpm_ms);
     println!(
-        "{name}: read literally, {} misses and {} duplicates in {} objects",
+        "{name}: read literally, {} misses and {} duplicates in {} objects; the SV suspect \
+         after {suspect_after_ms:?} ms; evidence {}",
         literal.misses.len(),
         literal.duplicates.len(),
-        literal.checked
+        literal.checked,
+        literal.summary["senders"][SV.to_string()]["total"]
     );
+    if detected == Detected::Suspect {
+        let after_ms = suspect_after_ms.unwrap_or_else(|| panic!("{name}: never suspect"));
+        assert!(
+            after_ms <= 2000.0,
+            "{name}: suspect only after {after_ms} ms"
+        );
+        let without = literal.misses_without(SV);
+        assert!(
+            without.is_empty(),
+            "{name}: {} misses of sets without the SV, the first: {:?}",
+            without.len(),
+            &without[..without.len().min(3)]
+        );
+    } else {
+        assert_eq!(
+            suspect_after_ms, None,
+            "{name}: now detected: update the test"
+        );
+    }
     literal.failures()
 }
 
@@ -87,6 +136,7 @@ fn ground_velocity_in_east_north_axes_declared() {
         "ground-east-north",
         &scenario_with_sv_writing("velocity = \"ground_east_north\""),
         "velocity = \"ground_east_north\"",
+        Detected::Suspect,
     );
     assert!(
         failures > 0,
@@ -100,6 +150,7 @@ fn ground_velocity_in_body_axes_declared() {
         "ground-body",
         &scenario_with_sv_writing("velocity = \"ground_body\""),
         "velocity = \"ground_body\"",
+        Detected::Suspect,
     );
     assert!(
         failures > 0,
@@ -113,6 +164,7 @@ fn length_first_dimensions_declared() {
         "length-width",
         &scenario_with_sv_writing("dimensions = \"length_width\""),
         "dimensions = \"length_width\"",
+        Detected::Suspect,
     );
     assert!(
         failures > 0,
@@ -122,6 +174,10 @@ fn length_first_dimensions_declared() {
 
 #[test]
 fn measurement_times_positive_before_generation_declared() {
+    // Not yet detected: the SV's sets of the truck, a second off, still meet the ego's own
+    // and the pedestrian's and the parked car's barely move; the misses are in the sets
+    // fused with the SV's (the group consistency of issue 11's next slice).
+    //
     // Measured 500 ms before generation, and the SV sees the approaching truck too: read with
     // the TR's sign, its objects seem measured 500 ms after generation, a second off, which
     // puts the 8 m/s truck metres from where it was.
@@ -135,6 +191,7 @@ fn measurement_times_positive_before_generation_declared() {
             )],
         ),
         "measurement_time = \"generated_minus_measured\"",
+        Detected::NotYet,
     );
     assert!(
         failures > 0,
@@ -160,6 +217,7 @@ fn clockwise_yaw_declared() {
             &[("heading_deg = 180.0", "heading_deg = 135.0")],
         ),
         "yaw = \"clockwise\"",
+        Detected::Suspect,
     );
     assert!(
         failures > 0,
@@ -173,6 +231,7 @@ fn absolute_map_yaw_declared() {
         "yaw-east",
         &scenario_with_sv_writing("yaw = \"east_counter_clockwise\""),
         "yaw = \"east_counter_clockwise\"",
+        Detected::Suspect,
     );
     assert!(
         failures > 0,
@@ -182,10 +241,14 @@ fn absolute_map_yaw_declared() {
 
 #[test]
 fn front_points_labelled_mid_read_as_unknown_points() {
+    // Not yet detected: the SV's set of the parked car, 2.25 m ahead of it, still meets the
+    // others' sets with sizes and headings that meet; fused with them it cuts the truth off
+    // (the group consistency of issue 11's next slice).
     let failures = declared_is_sound_and_literal_fails(
         "front-as-mid",
         &scenario_with_sv_writing("reference_point = \"front_as_mid\""),
         "reference_point = \"unknown\"",
+        Detected::NotYet,
     );
     assert!(
         failures > 0,

@@ -86,10 +86,13 @@ fn init_logging(level: v2xgw::config::LogLevel) {
     };
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default));
+    // Colours only for a person at a terminal, not for journald, a file or a pipe.
+    let ansi = std::io::IsTerminal::is_terminal(&std::io::stderr());
     // A second initialisation (tests) keeps the first subscriber.
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
+        .with_ansi(ansi)
         .try_init();
 }
 

@@ -102,6 +102,7 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
             "failed_steps": pipeline.failed_steps(),
             "balanced": accounting.balances(),
             "accounting": accounting,
+            "senders": pipeline.senders(),
         })
     );
     Ok(accounting.rejected.is_empty())

@@ -11,6 +11,7 @@ use v2xgw_frames::{
 };
 
 use super::locate::{KeyPath, PathSegment};
+use crate::pipeline::senders::SuspectPolicy;
 
 /// What a key's value must be.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -188,6 +189,9 @@ const REFERENCE_POINTS: [&str; ReferencePointPolicy::ALL.len()] =
 
 /// The pose sources of `ego.pose_source`, as written in TOML.
 pub const POSE_SOURCES: &[&str] = &["cam", "nav", "fixed"];
+
+/// The policies of `suspects.policy`.
+const SUSPECT_POLICIES: [&str; SuspectPolicy::ALL.len()] = names_of!(SuspectPolicy::ALL);
 
 /// The levels of `log.level`, as written in TOML.
 pub const LOG_LEVELS: &[&str] = &["error", "warn", "info", "debug", "trace"];
@@ -566,6 +570,47 @@ pub const KEYS: &[KeySpec] = &[
             max: 10_000,
         },
         "how far in the future a message may be generated, ms",
+    ),
+    key(
+        "suspects",
+        Kind::Table(
+            "a [suspects] table with any of window_s, max_rejected_share, max_conflict_share, \
+             min_evidence, near_m and policy",
+        ),
+        "when a sender is suspect, and what follows",
+    ),
+    key(
+        "suspects.window_s",
+        positive(60.0),
+        "window the evidence shares are taken over, s",
+    ),
+    key(
+        "suspects.max_rejected_share",
+        number(0.0, 1.0),
+        "largest share of a sender's strips rejected as inconsistent",
+    ),
+    key(
+        "suspects.max_conflict_share",
+        number(0.0, 1.0),
+        "largest share of a sender's object-steps in conflict with another source",
+    ),
+    key(
+        "suspects.min_evidence",
+        Kind::Integer {
+            min: 1,
+            max: 10_000,
+        },
+        "least strips or object-steps in the window for a share to count",
+    ),
+    key(
+        "suspects.near_m",
+        number(0.0, 100.0),
+        "how near another source's road user must be for a conflict, m",
+    ),
+    key(
+        "suspects.policy",
+        Kind::Choice(&SUSPECT_POLICIES),
+        "what is done with a suspect sender's tracks",
     ),
     key(
         "outputs",

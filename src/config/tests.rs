@@ -55,6 +55,13 @@ fn every_key() -> String {
         ("# measurement_time = ", "measurement_time = "),
         ("# yaw = ", "yaw = "),
         ("# reference_point = ", "reference_point = "),
+        ("# [suspects]", "[suspects]"),
+        ("# window_s = ", "window_s = "),
+        ("# max_rejected_share = ", "max_rejected_share = "),
+        ("# max_conflict_share = ", "max_conflict_share = "),
+        ("# min_evidence = ", "min_evidence = "),
+        ("# near_m = ", "near_m = "),
+        ("# policy = ", "policy = "),
     ])
 }
 

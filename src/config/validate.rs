@@ -7,7 +7,9 @@ use std::net::{IpAddr, SocketAddr};
 use v2xgw_frames::{ConventionOverrides, StationBounds, StationType};
 
 use super::locate::KeyPath;
-use super::schema::{ClassBounds, Config, Ego, Input, Origin, Outputs, PoseSource, Tracking};
+use super::schema::{
+    ClassBounds, Config, Ego, Input, Origin, Outputs, PoseSource, Suspects, Tracking,
+};
 use super::spec;
 
 /// One value problem, by key path; [`super::load`] adds the line and column.
@@ -110,6 +112,7 @@ pub fn check(config: &Config) -> Vec<Problem> {
     );
     object_classes(&mut c, &root.key("object_classes"), &config.object_classes);
     tracking(&mut c, &root.key("tracking"), &config.tracking);
+    suspects(&mut c, &root.key("suspects"), &config.suspects);
     outputs(&mut c, &root.key("outputs"), &config.outputs);
     let listen = root.key("metrics").key("listen");
     if let Some(addr) = c.socket_addr(listen.clone(), &config.metrics.listen) {
@@ -459,6 +462,14 @@ fn tracking(c: &mut Checker, path: &KeyPath, tracking: &Tracking) {
         path.key("future_tolerance_ms"),
         tracking.future_tolerance_ms,
     );
+}
+
+fn suspects(c: &mut Checker, path: &KeyPath, suspects: &Suspects) {
+    c.number(path.key("window_s"), suspects.window_s);
+    c.number(path.key("max_rejected_share"), suspects.max_rejected_share);
+    c.number(path.key("max_conflict_share"), suspects.max_conflict_share);
+    c.integer(path.key("min_evidence"), suspects.min_evidence);
+    c.number(path.key("near_m"), suspects.near_m);
 }
 
 fn outputs(c: &mut Checker, path: &KeyPath, outputs: &Outputs) {

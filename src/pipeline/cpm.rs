@@ -85,8 +85,11 @@ impl Pipeline {
             object: u64::from(id),
         };
         debug_assert!(!is_ego(&key, self.settings.ego_station_id));
-        self.tracks
+        let updated = self
+            .tracks
             .update(key, report, self.settings.max_objects)
-            .map_err(|e| DropReason::from(&e))
+            .map_err(|e| DropReason::from(&e))?;
+        self.record_update(station_id, id.into(), now_ms, updated);
+        Ok(())
     }
 }

@@ -21,6 +21,7 @@ mod ego;
 mod nav;
 pub mod publish;
 pub mod reasons;
+pub mod senders;
 pub mod settings;
 mod stations;
 pub mod tracks;
@@ -39,8 +40,9 @@ use v2xgw_its::StationType;
 use crate::config::{Config, FixedPose, PoseSource};
 use accounting::{Accounting, Outcome};
 use clock::{its_ms_from_unix_ns, resolve_delta_ms};
-use publish::{fuse_tracks, step_time_ms, EgoPrediction, FusedObject, StepContext};
+use publish::{fuse_tracks, step_time_ms, EgoPrediction, FusedObject, Step, StepContext};
 use reasons::{Decoded, DropReason, Rejection};
+use senders::{SenderReport, Senders};
 use settings::{Settings, PUBLISH_PERIOD_MS};
 use tracks::{station_key, TrackTable};
 
@@ -91,6 +93,8 @@ pub struct Pipeline {
     fixed_ego: Option<EgoPose>,
     tracks: TrackTable,
     associator: Associator,
+    /// Evidence about each sender, and the suspects.
+    senders: Senders,
     accounting: Accounting,
     next_step_ms: Option<f64>,
     clock_unix_ns: Option<i128>,
@@ -107,6 +111,7 @@ impl Pipeline {
     pub fn new(config: &Config) -> Result<Self, String> {
         let settings = Settings::new(config)?;
         let input_ports = settings.inputs.iter().map(|i| i.port).collect();
+        let senders = Senders::new(settings.suspects);
         let frame = match settings.origin {
             Some((lat, lon, alt)) => Some(
                 Geodetic::new(lat, lon, alt)
@@ -122,6 +127,7 @@ impl Pipeline {
             fixed_ego: None,
             tracks: TrackTable::default(),
             associator: Associator::new(),
+            senders,
             accounting: Accounting::default(),
             next_step_ms: None,
             clock_unix_ns: None,
@@ -147,6 +153,7 @@ impl Pipeline {
         if settings.inputs != self.settings.inputs {
             return Err("the inputs changed: restart the daemon to rebind sockets".into());
         }
+        self.senders.set_settings(settings.suspects);
         let old = std::mem::replace(&mut self.settings, settings);
         self.fixed_pose = config.ego.fixed_pose;
         if self.settings.pose_source == PoseSource::Fixed {
@@ -168,6 +175,11 @@ impl Pipeline {
     /// Number of live tracks (the ego's own included).
     pub fn track_count(&self) -> usize {
         self.tracks.count()
+    }
+
+    /// Every sender heard: its evidence and whether it is suspect.
+    pub fn senders(&self) -> BTreeMap<u32, SenderReport> {
+        self.senders.report()
     }
 
     /// Steps that failed on an estimator error (logged; their objects were not published).
@@ -218,11 +230,20 @@ impl Pipeline {
     fn publish_at(&mut self, now_ms: f64) -> Publication {
         self.tracks.expire(now_ms - self.settings.timeout_ms);
         let time_ms = step_time_ms(&self.tracks, now_ms);
-        let objects = self.fused_objects(now_ms, time_ms).unwrap_or_else(|e| {
-            self.failed_steps += 1;
-            tracing::warn!(error = %e, "publication step failed; nothing published");
-            Vec::new()
-        });
+        let objects = match self.fused_objects(now_ms, time_ms) {
+            Ok(step) => {
+                for (station_id, evidence) in step.evidence {
+                    self.senders.record(station_id, now_ms, evidence);
+                }
+                step.objects
+            }
+            Err(e) => {
+                self.failed_steps += 1;
+                tracing::warn!(error = %e, "publication step failed; nothing published");
+                Vec::new()
+            }
+        };
+        self.senders.review(now_ms);
         Publication {
             now_its_ms: now_ms,
             objects,
@@ -230,7 +251,7 @@ impl Pipeline {
     }
 
     /// The step at `time_ms`, with the ego pose from the fixed pose or the ego's own track.
-    fn fused_objects(&mut self, now_ms: f64, time_ms: f64) -> Result<Vec<FusedObject>, String> {
+    fn fused_objects(&mut self, now_ms: f64, time_ms: f64) -> Result<Step, String> {
         let ego_track = self
             .tracks
             .get(&station_key(self.settings.ego_station_id))
@@ -246,6 +267,7 @@ impl Pipeline {
             ego: ego.as_ref(),
             ego_track: ego_track.as_ref(),
             reduction_order: self.settings.reduction_order,
+            senders: &self.senders,
         };
         fuse_tracks(&self.tracks, &mut self.associator, &context, time_ms)
     }

@@ -8,6 +8,7 @@ use v2xgw_codec::link::Framing;
 use v2xgw_estimator::{Gain, MotionBounds, TrackConfig};
 use v2xgw_frames::{BoundsConfig, SenderConventions, StationType};
 
+use super::senders::SuspectSettings;
 use crate::config::{Config, PoseSource};
 
 /// How often fused objects are published, ms of the receive clock.
@@ -35,6 +36,8 @@ pub struct Settings {
     pub bounds: BoundsConfig,
     /// How each sender fills the CPM fields that implementations write differently.
     pub conventions: SenderConventions,
+    /// When a sender is suspect, and what follows.
+    pub suspects: SuspectSettings,
     /// Motion bounds per object class name.
     pub classes: BTreeMap<String, MotionBounds>,
     /// Motion bounds for a class that is not configured: the largest of every class.
@@ -156,6 +159,7 @@ impl Settings {
             inputs,
             bounds,
             conventions,
+            suspects: config.suspects.settings(),
             classes,
             unknown_class,
             reduction_order: config.tracking.reduction_order as usize,

@@ -1,13 +1,15 @@
 //! What the per-message handlers share: the frame origin, each sender's frame, the station
 //! types announced in CAMs and a station's own track.
 
+use tracing::debug;
 use v2xgw_frames::{Geodetic, LocalTangentFrame, Observation, SenderFrame, StationPose};
 use v2xgw_its::StationType;
 
 use super::accounting::Outcome;
 use super::classes::class_of_station;
 use super::reasons::{Decoded, DropReason};
-use super::tracks::{station_key, Report};
+use super::senders::Evidence;
+use super::tracks::{station_key, Report, Updated, STATION_ITSELF};
 use super::Pipeline;
 
 /// Most station types remembered from CAMs.
@@ -66,8 +68,40 @@ impl Pipeline {
             .tracks
             .update(station_key(station_id), report, self.settings.max_objects)
         {
-            Ok(()) => Outcome::Decoded(kind),
+            Ok(updated) => {
+                self.record_update(station_id, STATION_ITSELF, now_ms, updated);
+                Outcome::Decoded(kind)
+            }
             Err(e) => Outcome::Dropped(DropReason::from(&e)),
         }
+    }
+
+    /// Counts what an update of the track (`station_id`, `object`) says about its sender, and
+    /// logs rejected strips (the first sign of a misread or biased sender).
+    pub(super) fn record_update(
+        &mut self,
+        station_id: u32,
+        object: u64,
+        now_ms: f64,
+        updated: Updated,
+    ) {
+        if updated.rejected_strips > 0 {
+            debug!(
+                station_id,
+                object = (object != STATION_ITSELF).then_some(object),
+                rejected = updated.rejected_strips,
+                strips = updated.strips,
+                "strips inconsistent with their track were not applied"
+            );
+        }
+        self.senders.record(
+            station_id,
+            now_ms,
+            Evidence {
+                strips: updated.strips,
+                rejected_strips: updated.rejected_strips,
+                ..Evidence::default()
+            },
+        );
     }
 }

@@ -63,6 +63,15 @@ impl NotTracked {
     }
 }
 
+/// What one measurement did to its track.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Updated {
+    /// Strips the measurement had.
+    pub strips: u64,
+    /// Of those, rejected as inconsistent with the track.
+    pub rejected_strips: u64,
+}
+
 /// What is known of a new report besides its measurement.
 #[derive(Debug, Clone)]
 pub struct Report<'a> {
@@ -94,13 +103,14 @@ impl TrackTable {
         key: TrackKey,
         report: Report<'_>,
         max_objects: usize,
-    ) -> Result<(), NotTracked> {
+    ) -> Result<Updated, NotTracked> {
         let measurement = report
             .observation
             .measurement_at(report.time_s)
             .map_err(|e| NotTracked::Estimator(e.to_string()))?;
         let footprint = report.observation.footprint;
         let fallbacks = report.observation.fallbacks.any();
+        let strips = measurement.strips.len() as u64;
         if let Some(entry) = self.tracks.get_mut(&key) {
             if measurement.time < entry.track.time() {
                 return Err(NotTracked::OutOfOrder);
@@ -116,7 +126,10 @@ impl TrackTable {
             entry.width = footprint.width;
             entry.updated_ms = report.received_ms;
             entry.fallbacks = fallbacks;
-            return Ok(());
+            return Ok(Updated {
+                strips,
+                rejected_strips: outcome.inconsistent.len() as u64,
+            });
         }
         if self.tracks.len() >= max_objects {
             return Err(NotTracked::MaxObjects);
@@ -137,7 +150,10 @@ impl TrackTable {
                 fallbacks,
             },
         );
-        Ok(())
+        Ok(Updated {
+            strips,
+            rejected_strips: 0,
+        })
     }
 
     /// Removes the tracks last updated before `oldest_ms`; returns how many.

@@ -7,6 +7,7 @@
 use std::collections::BTreeMap;
 
 use serde_json::Value;
+use v2xgw_codec::MessageType;
 use v2xgw_sim::truth::TruthRoadUser;
 
 use super::{fused_objects, replay, source_road_user, truth_steps, zonotope, TruthGeometry};
@@ -15,10 +16,14 @@ use super::{fused_objects, replay, source_road_user, truth_steps, zonotope, Trut
 pub struct Checked {
     /// The published objects.
     pub objects: Vec<Value>,
+    /// The replay's summary line.
+    pub summary: Value,
     /// How many were checked (those published at a truth step).
     pub checked: usize,
     /// Every miss, in words.
     pub misses: Vec<String>,
+    /// Per miss, the index of its object in `objects`.
+    pub missed_objects: Vec<usize>,
     /// Every (step, road user) published under more than one fused id, in words.
     pub duplicates: Vec<String>,
     /// Per road user, the fused id it was published under at each step.
@@ -61,13 +66,15 @@ pub fn check_replay(capture: &str, truth: &str, config: &str) -> Checked {
     let objects = fused_objects(&output.stdout);
     let mut c = Checked {
         objects: Vec::new(),
+        summary: summary.clone(),
         checked: 0,
         misses: Vec::new(),
+        missed_objects: Vec::new(),
         duplicates: Vec::new(),
         ids: BTreeMap::new(),
         stats: BTreeMap::new(),
     };
-    for object in &objects {
+    for (index, object) in objects.iter().enumerate() {
         let time = object["time_its_ms"].as_f64().expect("time");
         let Some(step) = truth.iter().find(|s| s.timestamp_its_ms as f64 == time) else {
             continue; // the final flush, between truth steps
@@ -84,9 +91,13 @@ pub fn check_replay(capture: &str, truth: &str, config: &str) -> Checked {
                 "a fused object mixes road users at {time}: {:?}",
                 users.iter().map(|u| &u.name).collect::<Vec<_>>()
             ));
+            c.missed_objects.push(index);
         }
         let ego = step.road_user("ev").expect("the truth has the ev");
-        let mut miss = |what: &str| c.misses.push(format!("{} at {time}: {what}", user.name));
+        let mut miss = |what: &str| {
+            c.misses.push(format!("{} at {time}: {what}", user.name));
+            c.missed_objects.push(index);
+        };
         // The ego's own track is never published; other stations' view of it is, flagged.
         if (object["flags"]["may_be_ego"] == true) != (user.name == "ev") {
             miss(&format!("may_be_ego is {}", object["flags"]["may_be_ego"]));
@@ -144,6 +155,30 @@ pub fn check_replay(capture: &str, truth: &str, config: &str) -> Checked {
 }
 
 impl Checked {
+    /// Whether the object at `index` has a source sent by `station_id`.
+    pub fn has_source(&self, index: usize, station_id: u32) -> bool {
+        self.objects[index]["sources"]
+            .as_array()
+            .expect("sources")
+            .iter()
+            .any(|s| s["station_id"] == station_id)
+    }
+
+    /// The misses of objects none of whose sources `station_id` sent.
+    pub fn misses_without(&self, station_id: u32) -> Vec<&str> {
+        self.misses
+            .iter()
+            .zip(&self.missed_objects)
+            .filter(|(_, &i)| !self.has_source(i, station_id))
+            .map(|(m, _)| m.as_str())
+            .collect()
+    }
+
+    /// Receive time (TimestampIts ms) `station_id` became suspect, if it did.
+    pub fn suspect_since_ms(&self, station_id: u32) -> Option<f64> {
+        self.summary["senders"][station_id.to_string()]["suspect_since_its_ms"].as_f64()
+    }
+
     /// Misses and duplicates together: what a misread sender causes.
     pub fn failures(&self) -> usize {
         self.misses.len() + self.duplicates.len()
@@ -234,6 +269,19 @@ impl Simulated {
         let path = self.dir.join(name);
         std::fs::write(&path, text).expect("write config");
         path.to_str().expect("utf-8").to_owned()
+    }
+
+    /// Generation time (TimestampIts ms) of the first `message` `station_id` sent.
+    pub fn first_message_ms(&self, station_id: u32, message: MessageType) -> f64 {
+        truth_steps(&self.truth)
+            .iter()
+            .find(|step| {
+                step.messages
+                    .iter()
+                    .any(|m| m.station_id == station_id && m.message == message)
+            })
+            .map(|step| step.timestamp_its_ms as f64)
+            .expect("the station sends that message")
     }
 
     /// [`check_replay`] of this capture with the configuration at `config`.

@@ -57,6 +57,21 @@ impl IntervalHull {
             .zip(other.lo.iter().zip(other.hi.iter()))
             .any(|((alo, ahi), (blo, bhi))| ahi < blo || bhi < alo)
     }
+
+    /// Euclidean distance between the two boxes over the coordinates `coords` (0 where they
+    /// overlap there).
+    pub fn distance_over(&self, other: &IntervalHull, coords: &[usize]) -> f64 {
+        coords
+            .iter()
+            .map(|&i| {
+                let gap = (other.lo[i] - self.hi[i])
+                    .max(self.lo[i] - other.hi[i])
+                    .max(0.0);
+                gap * gap
+            })
+            .sum::<f64>()
+            .sqrt()
+    }
 }
 
 impl Zonotope {
@@ -303,6 +318,21 @@ mod tests {
             dmatrix![-3.0, -2.0, -1.0; 2.0, 3.0, 4.0],
         )
         .unwrap()
+    }
+
+    #[test]
+    fn the_distance_between_boxes_counts_only_their_gaps() {
+        let a = IntervalHull {
+            lo: DVector::from_vec(vec![0.0, 0.0, 0.0]),
+            hi: DVector::from_vec(vec![1.0, 1.0, 1.0]),
+        };
+        let b = IntervalHull {
+            lo: DVector::from_vec(vec![4.0, 5.0, -9.0]),
+            hi: DVector::from_vec(vec![6.0, 6.0, 9.0]),
+        };
+        assert_eq!(a.distance_over(&b, &[0, 1]), 5.0);
+        assert_eq!(b.distance_over(&a, &[0, 1]), 5.0);
+        assert_eq!(a.distance_over(&b, &[2]), 0.0);
     }
 
     #[test]

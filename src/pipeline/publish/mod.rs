@@ -5,13 +5,16 @@
 mod ego;
 mod records;
 
+use std::collections::BTreeMap;
+
 use v2xgw_estimator::{
-    fuse, intersects, occupancy, Associator, Estimate, Footprint, FusedFrom, FusionOptions,
-    HeadingInterval, LengthInterval, TrackKey, Zonotope,
+    fuse, intersects, occupancy, Associator, Estimate, Footprint, FusedFrom, FusionOptions, Group,
+    HeadingInterval, IntervalHull, LengthInterval, TrackKey, Zonotope, POSITION_COORDS,
 };
 use v2xgw_frames::EgoPose;
 
 use super::classes::class_of_station;
+use super::senders::{Evidence, Senders, SuspectPolicy};
 use super::tracks::{station_key, TrackEntry, TrackTable};
 pub use ego::EgoPrediction;
 use ego::{ego_set, ego_zonotope};
@@ -30,6 +33,17 @@ pub struct StepContext<'a> {
     pub ego_track: Option<&'a EgoPrediction<'a>>,
     /// Girard order of fused sets.
     pub reduction_order: usize,
+    /// The senders: who is suspect, and what to do with them.
+    pub senders: &'a Senders,
+}
+
+/// One publication step's result.
+pub struct Step {
+    /// The road users.
+    pub objects: Vec<FusedObject>,
+    /// What the step says about each sender: its tracks, and those in conflict (see
+    /// [`conflicts`]).
+    pub evidence: BTreeMap<u32, Evidence>,
 }
 
 /// The time (TimestampIts ms) the step predicts to: now, or the latest track if that is later
@@ -48,32 +62,54 @@ pub fn fuse_tracks(
     associator: &mut Associator,
     context: &StepContext<'_>,
     step_time_ms: f64,
-) -> Result<Vec<FusedObject>, String> {
+) -> Result<Step, String> {
     let time_s = step_time_ms / 1000.0;
-    let mut keys = Vec::new();
-    let mut entries_in_order: Vec<&TrackEntry> = Vec::new();
-    let mut estimates = Vec::new();
-    let mut headings = Vec::new();
+    let suspect =
+        |key: &TrackKey| u32::try_from(key.source).is_ok_and(|id| context.senders.is_suspect(id));
+    let policy = context.senders.settings().policy;
+    let mut step = StepTracks {
+        keys: Vec::new(),
+        entries: Vec::new(),
+        estimates: Vec::new(),
+        headings: Vec::new(),
+    };
     for (key, entry) in tracks.iter() {
-        if is_ego(key, context.ego_station_id) {
+        if is_ego(key, context.ego_station_id) || (policy == SuspectPolicy::Drop && suspect(key)) {
             continue;
         }
         let (set, heading) = entry.track.predicted(time_s).map_err(|e| e.to_string())?;
-        keys.push(*key);
-        entries_in_order.push(entry);
-        headings.push(heading);
-        estimates.push(Estimate { key: *key, set });
+        step.keys.push(*key);
+        step.entries.push(entry);
+        step.headings.push(heading);
+        step.estimates.push(Estimate { key: *key, set });
     }
+    let StepTracks {
+        keys,
+        entries: entries_in_order,
+        estimates,
+        headings,
+    } = &step;
     let association = associator
-        .associate_with(&estimates, |a, b| {
-            same_road_user_possible(
-                entries_in_order[a],
-                entries_in_order[b],
-                &headings[a],
-                &headings[b],
-            )
+        .associate_with(estimates, |a, b| {
+            // A suspect's tracks stand apart: none of its sets may shrink another's.
+            let apart = policy == SuspectPolicy::Apart
+                && keys[a].source != keys[b].source
+                && (suspect(&keys[a]) || suspect(&keys[b]));
+            !apart
+                && same_road_user_possible(
+                    entries_in_order[a],
+                    entries_in_order[b],
+                    &headings[a],
+                    &headings[b],
+                )
         })
         .map_err(|e| e.to_string())?;
+    let evidence = conflicts(
+        &step,
+        &association.groups,
+        context,
+        context.senders.settings().near_m,
+    )?;
     let options = FusionOptions {
         max_order: Some(context.reduction_order),
         ..FusionOptions::default()
@@ -116,6 +152,7 @@ pub fn fuse_tracks(
             heading_conflict,
             footprint_conflict,
             single_input: matches!(fusion.from, FusedFrom::Input(_)) && sets.len() > 1,
+            suspect_source: entries.iter().any(|(key, _)| suspect(key)),
             may_be_ego: match context.ego_track {
                 Some(ego) => {
                     let compatible = group.members.iter().all(|&i| {
@@ -150,12 +187,80 @@ pub fn fuse_tracks(
             heading_half_width_deg: heading.half_width().to_degrees(),
             sources: entries
                 .iter()
-                .map(|(key, e)| source_record(key, e, context))
+                .map(|(key, e)| source_record(key, e, context, suspect(key)))
                 .collect(),
             flags,
         });
     }
-    Ok(objects)
+    Ok(Step { objects, evidence })
+}
+
+/// The tracks of one step, in the order of the association's indices.
+struct StepTracks<'a> {
+    keys: Vec<TrackKey>,
+    entries: Vec<&'a TrackEntry>,
+    estimates: Vec<Estimate>,
+    headings: Vec<HeadingInterval>,
+}
+
+/// Per sender: its tracks at this step, those contested (another source's track, or the
+/// ego's own, within `near_m` between their position boxes) and those in conflict (that could
+/// be none of those near road users: no near set meets theirs with size and heading bounds
+/// that meet too). One road user seen by two sources within their bounds passes both tests;
+/// a track near another source's road user that can be none of them is a misread, a bias, or
+/// a road user only this sender sees right beside one it shares: the share over a window
+/// tells them apart.
+fn conflicts(
+    step: &StepTracks<'_>,
+    groups: &[Group],
+    context: &StepContext<'_>,
+    near_m: f64,
+) -> Result<BTreeMap<u32, Evidence>, String> {
+    let (keys, estimates) = (&step.keys, &step.estimates);
+    let hulls: Vec<IntervalHull> = estimates.iter().map(|e| e.set.interval_hull()).collect();
+    let ego = context
+        .ego_track
+        .map(|ego| (&ego.set, ego.set.interval_hull()));
+    let ego_source = u64::from(context.ego_station_id);
+    let mut evidence: BTreeMap<u32, Evidence> = BTreeMap::new();
+    for group in groups {
+        for &i in &group.members {
+            let source = keys[i].source;
+            let Ok(station_id) = u32::try_from(source) else {
+                continue;
+            };
+            let near =
+                |hull: &IntervalHull| hulls[i].distance_over(hull, &POSITION_COORDS) < near_m;
+            // The near road users: set, entry and heading of each.
+            let mut others: Vec<(&Zonotope, &TrackEntry, &HeadingInterval)> = (0..keys.len())
+                .filter(|&j| keys[j].source != source && near(&hulls[j]))
+                .map(|j| (&estimates[j].set, step.entries[j], &step.headings[j]))
+                .collect();
+            if let (Some((set, hull)), Some(prediction)) = (&ego, context.ego_track) {
+                if source != ego_source && near(hull) {
+                    others.push((set, prediction.entry, &prediction.heading));
+                }
+            }
+            let grouped = group.members.iter().any(|&m| keys[m].source != source);
+            let mut conflict = !others.is_empty() && !grouped;
+            for (set, entry, heading) in &others {
+                if !conflict {
+                    break;
+                }
+                let could_be =
+                    same_road_user_possible(step.entries[i], entry, &step.headings[i], heading)
+                        && intersects(&estimates[i].set, set)
+                            .map_err(|e| e.to_string())?
+                            .intersects;
+                conflict = !could_be;
+            }
+            let e = evidence.entry(station_id).or_default();
+            e.object_steps += 1;
+            e.contested += u64::from(!others.is_empty());
+            e.conflicts += u64::from(conflict);
+        }
+    }
+    Ok(evidence)
 }
 
 /// Necessary conditions, besides intersecting state sets, for two tracks to be one road user:
@@ -236,13 +341,19 @@ fn group_class(entries: &[(&TrackKey, &TrackEntry)]) -> String {
     best.map_or_else(|| "unknown".to_owned(), |(c, _)| c.to_owned())
 }
 
-fn source_record(key: &TrackKey, e: &TrackEntry, context: &StepContext<'_>) -> SourceRecord {
+fn source_record(
+    key: &TrackKey,
+    e: &TrackEntry,
+    context: &StepContext<'_>,
+    suspect: bool,
+) -> SourceRecord {
     let station_id = u32::try_from(key.source).unwrap_or(u32::MAX);
     SourceRecord {
         station_id,
         object_id: u16::try_from(key.object).ok(),
         station_type: class_of_station(e.sender_type),
         local: station_id == context.ego_station_id,
+        suspect,
         age_ms: context.now_ms - e.updated_ms,
     }
 }

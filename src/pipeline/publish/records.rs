@@ -42,6 +42,8 @@ pub struct SourceRecord {
     pub station_type: String,
     /// Whether the source is the ego's own perception.
     pub local: bool,
+    /// Whether its sender is suspect (its sets contradict its own tracks or other sources).
+    pub suspect: bool,
     /// Time since the track's latest update, ms.
     pub age_ms: f64,
 }
@@ -61,6 +63,8 @@ pub struct Flags {
     pub footprint_conflict: bool,
     /// The published set is one input's, not the combination (which was no smaller).
     pub single_input: bool,
+    /// Some source's sender is suspect.
+    pub suspect_source: bool,
     /// Another station's view of the ego itself, possibly: the fused set meets the ego's own
     /// state set and every source's size and heading bounds meet the ego's (no source is the
     /// ego's own perception). Kept, not dropped: a road user right beside the ego can look the

@@ -1,0 +1,327 @@
+//! What each sender's messages say about the sender: evidence over a sliding window of the
+//! receive clock, and whether it is suspect.
+//!
+//! A sender read the way it writes, within its bounds, gives sets that contain the truth, so
+//! (a) the estimator never finds one of its strips inconsistent with its own track, and
+//! (b) its view of a road user another source also sees meets that source's view. A sender
+//! misread (a CPM convention other than the one declared), biased beyond its bounds or lying
+//! breaks both: strips are rejected, and its objects turn up near others' road users without
+//! meeting them. Either share past its threshold over the window makes the sender suspect;
+//! it is cleared once both fall below half their thresholds (so it does not flap).
+
+use std::collections::{BTreeMap, VecDeque};
+
+use serde::Serialize;
+use tracing::{info, warn};
+
+/// Most senders watched at once (a flood of station ids cannot grow the table beyond it).
+const MAX_SENDERS: usize = 4096;
+/// A sender still suspect is reported again at most this often, ms.
+const WARN_EVERY_MS: f64 = 10_000.0;
+
+v2xgw_its::named_enum! {
+    /// What the pipeline does with a suspect sender's tracks.
+    #[derive(Default)]
+    pub enum SuspectPolicy {
+        /// Fuse them as any other (the objects are flagged).
+        Fuse = "fuse",
+        /// Publish them as road users of their own, never fused with another source's
+        /// (flagged).
+        #[default]
+        Apart = "apart",
+        /// Do not publish them.
+        Drop = "drop",
+    }
+}
+
+/// When a sender is suspect, and what follows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SuspectSettings {
+    /// The window the shares are taken over, ms of the receive clock.
+    pub window_ms: f64,
+    /// Largest share of a sender's strips that may be rejected as inconsistent.
+    pub max_rejected_share: f64,
+    /// Largest share of a sender's contested object-steps (another source's road user near)
+    /// that may conflict (meet none of those near).
+    pub max_conflict_share: f64,
+    /// Least evidence (strips, or object-steps) in the window for its share to count.
+    pub min_evidence: u64,
+    /// How near (m, between the position boxes) another source's road user must be for a
+    /// set that meets none to count as a conflict.
+    pub near_m: f64,
+    /// What happens to a suspect sender's tracks.
+    pub policy: SuspectPolicy,
+}
+
+impl Default for SuspectSettings {
+    fn default() -> Self {
+        Self {
+            window_ms: 2000.0,
+            max_rejected_share: 0.05,
+            max_conflict_share: 0.25,
+            min_evidence: 10,
+            near_m: 5.0,
+            policy: SuspectPolicy::Apart,
+        }
+    }
+}
+
+/// Counts of evidence about one sender.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct Evidence {
+    /// Strips of its measurements that reached a track.
+    pub strips: u64,
+    /// Of those, rejected as inconsistent with the track.
+    pub rejected_strips: u64,
+    /// Its tracks at publication steps (object-steps).
+    pub object_steps: u64,
+    /// Of those, with another source's track (or the ego's own) near.
+    pub contested: u64,
+    /// Of those, meeting none of those near sets.
+    pub conflicts: u64,
+}
+
+impl Evidence {
+    fn add(&mut self, other: &Evidence) {
+        self.strips += other.strips;
+        self.rejected_strips += other.rejected_strips;
+        self.object_steps += other.object_steps;
+        self.contested += other.contested;
+        self.conflicts += other.conflicts;
+    }
+
+    /// The share of rejected strips, if there are enough strips to tell.
+    fn rejected_share(&self, min: u64) -> Option<f64> {
+        (self.strips >= min.max(1)).then(|| self.rejected_strips as f64 / self.strips as f64)
+    }
+
+    /// The share of contested object-steps in conflict, if there are enough to tell.
+    fn conflict_share(&self, min: u64) -> Option<f64> {
+        (self.contested >= min.max(1)).then(|| self.conflicts as f64 / self.contested as f64)
+    }
+}
+
+/// One sender as the summary and `v2xgw status` show it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SenderReport {
+    /// Whether it is suspect now.
+    pub suspect: bool,
+    /// Receive time (TimestampIts ms) it last became suspect, if ever.
+    pub suspect_since_its_ms: Option<f64>,
+    /// How often it became suspect.
+    pub times_suspected: u64,
+    /// The evidence in the current window.
+    pub window: Evidence,
+    /// All evidence since it was first heard.
+    pub total: Evidence,
+}
+
+#[derive(Debug, Clone, Default)]
+struct Health {
+    /// (receive time ms, evidence) in time order.
+    window: VecDeque<(f64, Evidence)>,
+    total: Evidence,
+    suspect: bool,
+    suspect_since_ms: Option<f64>,
+    times_suspected: u64,
+    warned_ms: Option<f64>,
+}
+
+impl Health {
+    fn windowed(&self) -> Evidence {
+        let mut sum = Evidence::default();
+        for (_, e) in &self.window {
+            sum.add(e);
+        }
+        sum
+    }
+}
+
+/// The evidence about every sender, and the suspects.
+#[derive(Debug, Clone, Default)]
+pub struct Senders {
+    settings: SuspectSettings,
+    health: BTreeMap<u32, Health>,
+}
+
+impl Senders {
+    /// Watching with `settings`.
+    pub fn new(settings: SuspectSettings) -> Self {
+        Self {
+            settings,
+            health: BTreeMap::new(),
+        }
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &SuspectSettings {
+        &self.settings
+    }
+
+    /// New settings (a reloaded configuration); the evidence stays.
+    pub fn set_settings(&mut self, settings: SuspectSettings) {
+        self.settings = settings;
+    }
+
+    /// Records evidence about `station_id` at receive time `now_ms`.
+    pub fn record(&mut self, station_id: u32, now_ms: f64, evidence: Evidence) {
+        if self.health.len() >= MAX_SENDERS && !self.health.contains_key(&station_id) {
+            return;
+        }
+        let health = self.health.entry(station_id).or_default();
+        health.total.add(&evidence);
+        health.window.push_back((now_ms, evidence));
+    }
+
+    /// Whether `station_id` is suspect.
+    pub fn is_suspect(&self, station_id: u32) -> bool {
+        self.health.get(&station_id).is_some_and(|h| h.suspect)
+    }
+
+    /// Drops evidence older than the window at `now_ms`, decides who is suspect, and logs
+    /// each change (and, at most every ten seconds, that a sender is still suspect).
+    pub fn review(&mut self, now_ms: f64) {
+        let s = self.settings;
+        for (station_id, health) in &mut self.health {
+            while health
+                .window
+                .front()
+                .is_some_and(|(t, _)| *t < now_ms - s.window_ms)
+            {
+                health.window.pop_front();
+            }
+            let e = health.windowed();
+            let rejected = e.rejected_share(s.min_evidence);
+            let conflicts = e.conflict_share(s.min_evidence);
+            let over = rejected.is_some_and(|r| r > s.max_rejected_share)
+                || conflicts.is_some_and(|c| c > s.max_conflict_share);
+            let under = rejected.is_none_or(|r| r < 0.5 * s.max_rejected_share)
+                && conflicts.is_none_or(|c| c < 0.5 * s.max_conflict_share);
+            if !health.suspect && over {
+                health.suspect = true;
+                health.suspect_since_ms = Some(now_ms);
+                health.times_suspected += 1;
+            } else if health.suspect && under {
+                health.suspect = false;
+                health.warned_ms = None;
+                info!(
+                    station_id,
+                    rejected_strips = e.rejected_strips,
+                    strips = e.strips,
+                    conflicts = e.conflicts,
+                    contested = e.contested,
+                    "sender no longer suspect"
+                );
+                continue;
+            }
+            if health.suspect && health.warned_ms.is_none_or(|t| now_ms - t >= WARN_EVERY_MS) {
+                health.warned_ms = Some(now_ms);
+                warn!(
+                    station_id,
+                    rejected_strips = e.rejected_strips,
+                    strips = e.strips,
+                    conflicts = e.conflicts,
+                    contested = e.contested,
+                    window_s = s.window_ms / 1000.0,
+                    policy = ?s.policy,
+                    "suspect sender: its sets contradict its own tracks or the other sources \
+                     (a CPM convention other than the one declared, or a bias beyond its bounds)"
+                );
+            }
+        }
+    }
+
+    /// Every sender heard, by station id.
+    pub fn report(&self) -> BTreeMap<u32, SenderReport> {
+        self.health
+            .iter()
+            .map(|(id, h)| {
+                (
+                    *id,
+                    SenderReport {
+                        suspect: h.suspect,
+                        suspect_since_its_ms: h.suspect_since_ms,
+                        times_suspected: h.times_suspected,
+                        window: h.windowed(),
+                        total: h.total,
+                    },
+                )
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn strips(strips: u64, rejected_strips: u64) -> Evidence {
+        Evidence {
+            strips,
+            rejected_strips,
+            ..Evidence::default()
+        }
+    }
+
+    fn objects(contested: u64, conflicts: u64) -> Evidence {
+        Evidence {
+            object_steps: contested,
+            contested,
+            conflicts,
+            ..Evidence::default()
+        }
+    }
+
+    #[test]
+    fn a_sender_is_suspect_past_a_threshold_and_cleared_below_half_of_it() {
+        let mut senders = Senders::new(SuspectSettings::default());
+        // 5 contested object-steps a step, 3 of them in conflict: suspect once 10 are in the
+        // window.
+        senders.record(7, 0.0, objects(5, 3));
+        senders.review(0.0);
+        assert!(!senders.is_suspect(7), "too little evidence to tell");
+        senders.record(7, 100.0, objects(5, 3));
+        senders.review(100.0);
+        assert!(senders.is_suspect(7));
+        assert_eq!(senders.report()[&7].suspect_since_its_ms, Some(100.0));
+        // Conflicts at 20 % (below the threshold, above half of it): still suspect.
+        for step in 2..40 {
+            let t = 100.0 * f64::from(step);
+            senders.record(7, t, objects(10, 2));
+            senders.review(t);
+        }
+        assert!(senders.is_suspect(7), "no flapping between 12.5 % and 25 %");
+        for step in 40..70 {
+            let t = 100.0 * f64::from(step);
+            senders.record(7, t, objects(10, 1));
+            senders.review(t);
+        }
+        assert!(!senders.is_suspect(7));
+        assert_eq!(senders.report()[&7].times_suspected, 1);
+        assert_eq!(senders.report()[&7].total.object_steps, 10 + 380 + 300);
+    }
+
+    #[test]
+    fn rejected_strips_beyond_their_share_make_a_sender_suspect() {
+        let mut senders = Senders::new(SuspectSettings::default());
+        senders.record(9, 0.0, strips(60, 2));
+        senders.review(0.0);
+        assert!(!senders.is_suspect(9), "3 % rejected");
+        senders.record(9, 100.0, strips(60, 6));
+        senders.review(100.0);
+        assert!(senders.is_suspect(9), "8 of 120 rejected");
+        assert!(!senders.is_suspect(10), "never heard of");
+    }
+
+    #[test]
+    fn old_evidence_leaves_the_window() {
+        let mut senders = Senders::new(SuspectSettings::default());
+        senders.record(3, 0.0, objects(20, 20));
+        senders.review(3000.0);
+        assert!(
+            !senders.is_suspect(3),
+            "the conflicts are 3 s old, the window 2 s"
+        );
+        assert_eq!(senders.report()[&3].window, Evidence::default());
+    }
+}
