@@ -101,9 +101,10 @@ fn declared_is_sound_and_literal_fails(
     let first_cpm_ms = simulated.first_message_ms(SV, MessageType::CpmV1);
     let suspect_after_ms = literal.suspect_since_ms(SV).map(|t| t - first_cpm_ms);
     println!(
-        "{name}: read literally, {} misses and {} duplicates in {} objects; the SV suspect \
-         after {suspect_after_ms:?} ms; evidence {}",
+        "{name}: read literally, {} misses ({} of sets without the SV) and {} duplicates in {} \
+         objects; the SV suspect after {suspect_after_ms:?} ms; evidence {}",
         literal.misses.len(),
+        literal.misses_without(SV).len(),
         literal.duplicates.len(),
         literal.checked,
         literal.summary["senders"][SV.to_string()]["total"]

@@ -5,9 +5,9 @@
 //! (an LP: facet enumeration for few generators in 2-D and 3-D, otherwise the dual simplex of
 //! the private `simplex` module, clarabel as its fallback). Cheap pre-checks answer the clear cases.
 
-use nalgebra::{DMatrix, SMatrix, SVector};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
-use crate::error::{check_dim, Result};
+use crate::error::{check_dim, EstimatorError, Result};
 use crate::facets::{exact_scale, ratio};
 use crate::lp::{min_scale, scale_bounds, Solver, MARGIN_TOLERANCE};
 use crate::zonotope::{hcat, Zonotope};
@@ -160,6 +160,52 @@ fn separated(margin: f64, decided_by: Decision) -> Intersection {
     }
 }
 
+/// Whether all of `sets` (of one dimension) share a point: two by [`intersects`]; more by the
+/// LP of the module documentation stacked, x = c_0 + G_0 b_0 = c_i + G_i b_i for every i,
+/// i.e. [G_0, -G_i in block i] b = c_i - c_0 with ||b||_inf <= 1. Sets that meet pairwise
+/// may miss all together (three strips of a triangle): what a group of estimates that each
+/// meet the others, one of them wrong, looks like. As for two sets, bounds that straddle the
+/// limit answer "intersect".
+pub fn all_intersect(sets: &[Zonotope]) -> Result<bool> {
+    match sets {
+        [] => Err(EstimatorError::Empty {
+            what: "all_intersect",
+        }),
+        [_] => Ok(true),
+        [a, b] => Ok(intersects(a, b)?.intersects),
+        [first, rest @ ..] => {
+            let n = first.dim();
+            for z in rest {
+                check_dim("all_intersect", n, z.dim())?;
+            }
+            // Cheap and sufficient for "no": some pair misses.
+            for (i, a) in sets.iter().enumerate() {
+                for b in &sets[i + 1..] {
+                    if a.interval_hull().is_disjoint(&b.interval_hull()) {
+                        return Ok(false);
+                    }
+                }
+            }
+            let columns: usize = sets.iter().map(|z| z.generators().ncols()).sum();
+            let rows = n * rest.len();
+            let mut g = DMatrix::zeros(rows, columns);
+            let mut d = DVector::zeros(rows);
+            let g0 = first.generators();
+            let mut column = g0.ncols();
+            for (block, z) in rest.iter().enumerate() {
+                let row = block * n;
+                g.view_mut((row, 0), (n, g0.ncols())).copy_from(g0);
+                let gi = z.generators();
+                g.view_mut((row, column), (n, gi.ncols())).copy_from(&(-gi));
+                column += gi.ncols();
+                d.rows_mut(row, n).copy_from(&(z.center() - first.center()));
+            }
+            let (bounds, _) = scale_bounds(&g, &d, Some(1.0 + MARGIN_TOLERANCE))?;
+            Ok(bounds.lower <= 1.0 + MARGIN_TOLERANCE)
+        }
+    }
+}
+
 /// The exact margin t* by the LP (dual simplex, clarabel as the fallback), without
 /// pre-checks.
 pub fn intersection_margin(a: &Zonotope, b: &Zonotope) -> Result<f64> {
@@ -285,10 +331,43 @@ fn dot<const N: usize>(c: &[f64], v: &[f64; N]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{dvector, DVector};
+    use nalgebra::{dmatrix, dvector};
 
     fn unit_box(cx: f64, cy: f64) -> Zonotope {
         Zonotope::from_box(dvector![cx, cy], &dvector![1.0, 1.0]).unwrap()
+    }
+
+    /// The strip |x . n - offset| <= 0.5 (n the unit normal at `angle_deg`), 20 long, as a
+    /// 2-D zonotope.
+    fn strip(angle_deg: f64, offset: f64) -> Zonotope {
+        let (s, c) = angle_deg.to_radians().sin_cos();
+        Zonotope::new(
+            dvector![c * offset, s * offset],
+            dmatrix![0.5 * c, -10.0 * s; 0.5 * s, 10.0 * c],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn sets_that_meet_pairwise_can_miss_all_together() {
+        // Three strips around a triangle: each pair crosses, but no point is in all three
+        // (each strip lies 2 from the origin, on the far side of a different edge).
+        let around = [strip(90.0, 2.0), strip(210.0, 2.0), strip(330.0, 2.0)];
+        for (i, a) in around.iter().enumerate() {
+            for b in &around[i + 1..] {
+                assert!(intersects(a, b).unwrap().intersects);
+            }
+        }
+        assert!(!all_intersect(&around).unwrap());
+        // Through a common point they all meet.
+        let through = [strip(90.0, 0.2), strip(210.0, 0.2), strip(330.0, 0.2)];
+        assert!(all_intersect(&through).unwrap());
+        assert!(all_intersect(&through[..1]).unwrap());
+        assert_eq!(
+            all_intersect(&around[..2]).unwrap(),
+            intersects(&around[0], &around[1]).unwrap().intersects
+        );
+        assert!(all_intersect(&[]).is_err());
     }
 
     #[test]

@@ -45,7 +45,7 @@ pub use fusion::{
     fuse, position_area, FusedFrom, Fusion, FusionOptions, FusionWeights, POSITION_COORDS,
 };
 pub use heading::{wrap_angle, HeadingInterval};
-pub use intersect::{intersection_margin, intersects, Decision, Intersection};
+pub use intersect::{all_intersect, intersection_margin, intersects, Decision, Intersection};
 pub use lp::MARGIN_TOLERANCE;
 pub use occupancy::{occupancy, Footprint, LengthInterval};
 pub use predict::{predict, process_noise, transition, MotionBounds, STATE_DIM};

@@ -2,6 +2,7 @@
 //! by set intersection, fused, with its occupancy set, in ENU and in the ego frame
 //! ([`fuse_tracks`]); the published records are in `records`, the ego's pose in `ego`.
 
+mod consensus;
 mod ego;
 mod records;
 
@@ -16,6 +17,7 @@ use v2xgw_frames::EgoPose;
 use super::classes::class_of_station;
 use super::senders::{Evidence, Senders, SuspectPolicy};
 use super::tracks::{station_key, TrackEntry, TrackTable};
+use consensus::{box_hull, consensus, Consensus};
 pub use ego::EgoPrediction;
 use ego::{ego_set, ego_zonotope};
 use records::{area_record, set_record};
@@ -104,9 +106,26 @@ pub fn fuse_tracks(
                 )
         })
         .map_err(|e| e.to_string())?;
+    // What each group's members agree on, and who is left out (an index of `step`).
+    let mut consensuses = Vec::with_capacity(association.groups.len());
+    let mut left_out = Vec::new();
+    for group in &association.groups {
+        let sets: Vec<Zonotope> = group
+            .members
+            .iter()
+            .map(|&i| estimates[i].set.clone())
+            .collect();
+        let suspects: Vec<bool> = group.members.iter().map(|&i| suspect(&keys[i])).collect();
+        let agreed = consensus(&sets, &suspects)?;
+        if let Consensus::Without(m) = agreed {
+            left_out.push(group.members[m]);
+        }
+        consensuses.push((sets, agreed));
+    }
     let evidence = conflicts(
         &step,
         &association.groups,
+        &left_out,
         context,
         context.senders.settings().near_m,
     )?;
@@ -115,30 +134,56 @@ pub fn fuse_tracks(
         ..FusionOptions::default()
     };
     let mut objects = Vec::with_capacity(association.groups.len());
-    for group in &association.groups {
-        let sets: Vec<Zonotope> = group
-            .members
-            .iter()
-            .map(|&i| estimates[i].set.clone())
-            .collect();
-        let fusion = fuse(&sets, &options).map_err(|e| e.to_string())?;
+    for (group, (sets, agreed)) in association.groups.iter().zip(consensuses) {
+        let (fused_set, single_input) = match agreed {
+            Consensus::All => {
+                let fusion = fuse(&sets, &options).map_err(|e| e.to_string())?;
+                let single = matches!(fusion.from, FusedFrom::Input(_)) && sets.len() > 1;
+                (fusion.set, single)
+            }
+            Consensus::Without(m) => {
+                let agreeing: Vec<Zonotope> = sets
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, _)| *j != m)
+                    .map(|(_, z)| z.clone())
+                    .collect();
+                let fusion = fuse(&agreeing, &options).map_err(|e| e.to_string())?;
+                (fusion.set, matches!(fusion.from, FusedFrom::Input(_)))
+            }
+            Consensus::Hull => (box_hull(&sets)?, false),
+        };
+        let left_out_member = match agreed {
+            Consensus::Without(m) => Some(group.members[m]),
+            _ => None,
+        };
         let entries: Vec<(&TrackKey, &TrackEntry)> = group
             .members
             .iter()
             .map(|&i| (&keys[i], entries_in_order[i]))
             .collect();
-        let member_headings: Vec<HeadingInterval> =
-            group.members.iter().map(|&i| headings[i]).collect();
+        // The heading and footprint bounds of the members whose sets were fused.
+        let agreeing: Vec<usize> = group
+            .members
+            .iter()
+            .copied()
+            .filter(|&i| Some(i) != left_out_member)
+            .collect();
+        let member_headings: Vec<HeadingInterval> = agreeing.iter().map(|&i| headings[i]).collect();
+        let agreeing_entries: Vec<(&TrackKey, &TrackEntry)> = agreeing
+            .iter()
+            .map(|&i| (&keys[i], entries_in_order[i]))
+            .collect();
         let (heading, heading_conflict) = common_heading(&member_headings);
-        let (length, width, footprint_conflict) = common_footprint(&entries);
+        let (length, width, footprint_conflict) = common_footprint(&agreeing_entries);
         let footprint = Footprint { length, width };
         // Girard reduction encloses the set, so the published occupancy stays sound while its
         // size (generators, vertices, datagram bytes) stays bounded.
-        let occupied = occupancy(&fusion.set, &footprint, &heading)
+        let occupied = occupancy(&fused_set, &footprint, &heading)
             .and_then(|z| z.reduce_girard(context.reduction_order))
             .map_err(|e| e.to_string())?;
         let state_ego = match context.ego {
-            Some(ego) => Some(ego_set(ego, &fusion.set)?),
+            Some(ego) => Some(ego_set(ego, &fused_set)?),
             None => None,
         };
         let occupancy_ego = match context.ego {
@@ -151,7 +196,8 @@ pub fn fuse_tracks(
             fallbacks: entries.iter().any(|(_, e)| e.fallbacks),
             heading_conflict,
             footprint_conflict,
-            single_input: matches!(fusion.from, FusedFrom::Input(_)) && sets.len() > 1,
+            single_input,
+            contradicted: agreed != Consensus::All,
             suspect_source: entries.iter().any(|(key, _)| suspect(key)),
             may_be_ego: match context.ego_track {
                 Some(ego) => {
@@ -168,7 +214,7 @@ pub fn fuse_tracks(
                         .any(|(key, _)| key.source == u64::from(context.ego_station_id));
                     compatible
                         && !local
-                        && intersects(&fusion.set, &ego.set)
+                        && intersects(&fused_set, &ego.set)
                             .map_err(|e| e.to_string())?
                             .intersects
                 }
@@ -179,15 +225,20 @@ pub fn fuse_tracks(
             fused_id: group.id,
             class: group_class(&entries),
             time_its_ms: step_time_ms,
-            state_enu: set_record(&fusion.set)?,
+            state_enu: set_record(&fused_set)?,
             state_ego,
             occupancy_enu: area_record(&occupied)?,
             occupancy_ego,
             heading_deg: v2xgw_frames::heading_deg_from_yaw_rad(heading.theta()),
             heading_half_width_deg: heading.half_width().to_degrees(),
-            sources: entries
+            sources: group
+                .members
                 .iter()
-                .map(|(key, e)| source_record(key, e, context, suspect(key)))
+                .map(|&i| {
+                    let key = &keys[i];
+                    let fused = Some(i) != left_out_member;
+                    source_record(key, entries_in_order[i], context, suspect(key), fused)
+                })
                 .collect(),
             flags,
         });
@@ -206,13 +257,14 @@ struct StepTracks<'a> {
 /// Per sender: its tracks at this step, those contested (another source's track, or the
 /// ego's own, within `near_m` between their position boxes) and those in conflict (that could
 /// be none of those near road users: no near set meets theirs with size and heading bounds
-/// that meet too). One road user seen by two sources within their bounds passes both tests;
+/// that meet too; or left out of their group's fusion, `left_out`). One road user seen by two sources within their bounds passes both tests;
 /// a track near another source's road user that can be none of them is a misread, a bias, or
 /// a road user only this sender sees right beside one it shares: the share over a window
 /// tells them apart.
 fn conflicts(
     step: &StepTracks<'_>,
     groups: &[Group],
+    left_out: &[usize],
     context: &StepContext<'_>,
     near_m: f64,
 ) -> Result<BTreeMap<u32, Evidence>, String> {
@@ -242,6 +294,14 @@ fn conflicts(
                 }
             }
             let grouped = group.members.iter().any(|&m| keys[m].source != source);
+            if left_out.contains(&i) {
+                // Its group agreed without it: it contradicts the other sources.
+                let e = evidence.entry(station_id).or_default();
+                e.object_steps += 1;
+                e.contested += 1;
+                e.conflicts += 1;
+                continue;
+            }
             let mut conflict = !others.is_empty() && !grouped;
             for (set, entry, heading) in &others {
                 if !conflict {
@@ -346,6 +406,7 @@ fn source_record(
     e: &TrackEntry,
     context: &StepContext<'_>,
     suspect: bool,
+    fused: bool,
 ) -> SourceRecord {
     let station_id = u32::try_from(key.source).unwrap_or(u32::MAX);
     SourceRecord {
@@ -354,6 +415,7 @@ fn source_record(
         station_type: class_of_station(e.sender_type),
         local: station_id == context.ego_station_id,
         suspect,
+        fused,
         age_ms: context.now_ms - e.updated_ms,
     }
 }

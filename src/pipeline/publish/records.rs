@@ -44,6 +44,8 @@ pub struct SourceRecord {
     pub local: bool,
     /// Whether its sender is suspect (its sets contradict its own tracks or other sources).
     pub suspect: bool,
+    /// Whether its set went into the published one (false: it contradicted the others).
+    pub fused: bool,
     /// Time since the track's latest update, ms.
     pub age_ms: f64,
 }
@@ -63,6 +65,10 @@ pub struct Flags {
     pub footprint_conflict: bool,
     /// The published set is one input's, not the combination (which was no smaller).
     pub single_input: bool,
+    /// The members' sets meet pairwise but share no point: the one whose absence lets the
+    /// others agree was left out of the fusion (`sources[].fused`), or, when no single one
+    /// settles it, the published set is the box around them all.
+    pub contradicted: bool,
     /// Some source's sender is suspect.
     pub suspect_source: bool,
     /// Another station's view of the ego itself, possibly: the fused set meets the ego's own
