@@ -173,38 +173,59 @@ fn length_first_dimensions_declared() {
     );
 }
 
-#[test]
-fn measurement_times_positive_before_generation_declared() {
-    // Not yet detected: the SV's sets of the truck, a second off, still meet the ego's own
-    // and the pedestrian's and the parked car's barely move; the misses are in the sets
-    // fused with the SV's (the group consistency of issue 11's next slice).
-    //
-    // Measured 500 ms before generation, and the SV sees the approaching truck too: read with
-    // the TR's sign, its objects seem measured 500 ms after generation, a second off, which
-    // puts the 8 m/s truck metres from where it was.
-    let failures = declared_is_sound_and_literal_fails(
-        "time-sign",
-        &scenario_with_sv(
-            "measurement_time = \"generated_minus_measured\"\nmeasured_before_ms = 500",
-            &[(
-                "perceives = [\"pedestrian\", \"pv\"]",
-                "perceives = [\"pedestrian\", \"pv\", \"ev\"]",
-            )],
-        ),
-        "measurement_time = \"generated_minus_measured\"",
-        Detected::NotYet,
-    );
-    assert!(
-        failures > 0,
-        "reading the SV's measurement times with the TR's sign missed nothing"
-    );
+/// The occluded crossing with the SV measuring 500 ms before generation, writing the time
+/// with `sign`, and seeing the approaching truck too (where a second's error is metres).
+fn sv_measuring_early(sign: &str) -> String {
+    scenario_with_sv(
+        &format!("measurement_time = \"{sign}\"\nmeasured_before_ms = 500"),
+        &[(
+            "perceives = [\"pedestrian\", \"pv\"]",
+            "perceives = [\"pedestrian\", \"pv\", \"ev\"]",
+        )],
+    )
 }
 
 #[test]
-fn measured_before_generation_with_the_literal_sign_needs_nothing_declared() {
-    let text = scenario_with_sv_writing("measured_before_ms = 300");
-    let simulated = Simulated::new("conventions-time-literal", &text);
-    simulated.check(CONFIG).assert_sound();
+fn the_measurement_time_sign_is_decided_from_the_first_nonzero_time_unless_declared() {
+    for (sign, name) in [
+        ("generated_minus_measured", "time-reverse"),
+        ("measured_minus_generated", "time-literal"),
+    ] {
+        let simulated = Simulated::new(&format!("conventions-{name}"), &sv_measuring_early(sign));
+        // Undeclared, the sign is `auto`: decided by the SV's first CPM, whichever it is.
+        let auto = simulated.check(CONFIG);
+        auto.assert_sound();
+        let decision = &auto.summary["senders"][SV.to_string()]["measurement_time"];
+        assert_eq!(decision["reading"], sign, "{name}: {decision}");
+        // The SV's first CPM (step 0) measures at generation (nothing is older); its second,
+        // 100 ms later, is the first with a nonzero time and arrives 6 ms after generation.
+        let after_ms = decision["decided_its_ms"].as_f64().expect("decided")
+            - simulated.first_message_ms(SV, MessageType::CpmV1);
+        println!("{name}: measurement_time decided {after_ms} ms after the SV's first CPM");
+        assert_eq!(after_ms, 106.0, "{name}: {decision}");
+        assert_eq!(decision["contradicted"], 0);
+        // Declared the other way round, the SV's sets are a second off.
+        let other = if sign == "generated_minus_measured" {
+            "measured_minus_generated"
+        } else {
+            "generated_minus_measured"
+        };
+        let wrong = simulated.config(
+            "wrong.toml",
+            &config_declaring_for_sv(&format!("measurement_time = \"{other}\"")),
+        );
+        let misread = simulated.check(&wrong);
+        println!(
+            "{name}: declared {other}, {} misses and {} duplicates",
+            misread.misses.len(),
+            misread.duplicates.len()
+        );
+        assert!(
+            misread.failures() > 0,
+            "{name}: the wrong sign missed nothing"
+        );
+        assert!(misread.summary["senders"][SV.to_string()]["measurement_time"].is_null());
+    }
 }
 
 #[test]
@@ -281,4 +302,44 @@ fn an_artery_like_sender_declared_by_its_station_type_and_overridden_by_id() {
     let config = simulated.config("artery.toml", &declared);
     simulated.check(&config).assert_sound();
     assert!(simulated.check(CONFIG).failures() > 0);
+}
+
+/// Real data: the 562 CPM v2 of ms-van3t's sample trace (`../shared/real-data/`). Its 686
+/// objects' measurementDeltaTime are never negative and mostly positive; read with the
+/// CDD's sign most would be measured after their message was generated. So `auto` decides
+/// `generated_minus_measured`, as ms-van3t's source writes it (measured before generation
+/// positive), and nothing in the trace contradicts that.
+#[test]
+fn auto_reads_ms_van3t_s_measurement_times_as_measured_before_generation() {
+    use v2xgw::pipeline::senders::Senders;
+    use v2xgw_codec::link::capture::{frame_datagram, read_capture, C2P_UDP_PORT};
+    use v2xgw_codec::link::Framing;
+    use v2xgw_codec::view::view;
+
+    let path = common::repo("../shared/real-data/captures/ms-van3t_sample_trace.pcapng");
+    let Ok(bytes) = std::fs::read(&path) else {
+        eprintln!("SKIP: {} is absent", path.display());
+        return;
+    };
+    let mut senders = Senders::default();
+    let (mut objects, mut positive, mut negative) = (0, 0, 0);
+    for frame in read_capture(&bytes).expect("pcapng") {
+        let datagram = frame_datagram(frame.link_type, &frame.data, C2P_UDP_PORT, Framing::Auto)
+            .expect("a frame")
+            .expect("a GN frame");
+        let message = v2xgw_codec::decode(datagram.pdu.expect("a PDU")).expect("decodes");
+        let v = view(&message);
+        for object in &v.objects {
+            objects += 1;
+            positive += usize::from(object.measurement_delta_ms > 0);
+            negative += usize::from(object.measurement_delta_ms < 0);
+            senders.measurement_time(v.station_id, object.measurement_delta_ms, 0.0);
+        }
+    }
+    assert_eq!((objects, negative), (686, 0));
+    assert!(positive > 600, "{positive} positive times");
+    let decision = senders.report()[&100].measurement_time.expect("decided");
+    assert_eq!(decision.reading, "generated_minus_measured");
+    assert!(decision.evidence_ms > 0);
+    assert_eq!(decision.contradicted, 0);
 }

@@ -7,7 +7,7 @@ use std::fmt;
 
 use v2xgw_codec::link::Framing;
 use v2xgw_frames::{
-    DimensionOrder, MeasurementTimeSign, ReferencePointPolicy, VelocityConvention, YawConvention,
+    DimensionOrder, ReferencePointPolicy, TimeSignReading, VelocityConvention, YawConvention,
 };
 
 use super::locate::{KeyPath, PathSegment};
@@ -178,9 +178,8 @@ pub const FRAMINGS: [&str; Framing::OVER_UDP.len()] = names_of!(Framing::OVER_UD
 const VELOCITIES: [&str; VelocityConvention::ALL.len()] = names_of!(VelocityConvention::ALL);
 /// The readings of `cpm_conventions.*.dimensions`.
 const DIMENSIONS: [&str; DimensionOrder::ALL.len()] = names_of!(DimensionOrder::ALL);
-/// The readings of `cpm_conventions.*.measurement_time`.
-const MEASUREMENT_TIMES: [&str; MeasurementTimeSign::ALL.len()] =
-    names_of!(MeasurementTimeSign::ALL);
+/// The readings of `cpm_conventions.*.measurement_time` (and `auto`).
+const MEASUREMENT_TIMES: [&str; TimeSignReading::NAMES.len()] = TimeSignReading::NAMES;
 /// The readings of `cpm_conventions.*.yaw`.
 const YAWS: [&str; YawConvention::ALL.len()] = names_of!(YawConvention::ALL);
 /// The policies of `cpm_conventions.*.reference_point`.

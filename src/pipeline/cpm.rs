@@ -1,7 +1,7 @@
 //! A CPM (v1 or v2): each perceived object updates the track (sender, object id).
 
 use v2xgw_estimator::TrackKey;
-use v2xgw_frames::{measure_object, SenderFrame, StationPose};
+use v2xgw_frames::{measure_object, SenderFrame, StationPose, TimeSignReading};
 use v2xgw_its::{MessageView, ObjectView, StationType};
 
 use super::accounting::Outcome;
@@ -65,10 +65,16 @@ impl Pipeline {
         now_ms: f64,
     ) -> Result<(), DropReason> {
         let id = object.object_id.ok_or(DropReason::NoObjectId)?;
-        let conventions = self
+        let reading = self
             .settings
             .conventions
             .for_sender(station_id, sender.pose.station_type);
+        let mut conventions = reading.conventions;
+        if reading.measurement_time == TimeSignReading::Auto {
+            conventions.measurement_time =
+                self.senders
+                    .measurement_time(station_id, object.measurement_delta_ms, now_ms);
+        }
         let observation =
             measure_object(object, sender, &conventions).map_err(|e| DropReason::of_object(&e))?;
         let class = class_of_object(object);

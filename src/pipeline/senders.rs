@@ -13,6 +13,7 @@ use std::collections::{BTreeMap, VecDeque};
 
 use serde::Serialize;
 use tracing::{info, warn};
+use v2xgw_frames::MeasurementTimeSign;
 
 /// Most senders watched at once (a flood of station ids cannot grow the table beyond it).
 const MAX_SENDERS: usize = 4096;
@@ -101,9 +102,24 @@ impl Evidence {
     }
 }
 
+/// A convention decided from a sender's data.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Decision {
+    /// The reading chosen (its configuration name).
+    pub reading: &'static str,
+    /// Receive time (TimestampIts ms) it was decided.
+    pub decided_its_ms: f64,
+    /// The reported value that decided it.
+    pub evidence_ms: i16,
+    /// Later values the reading makes impossible (a sender that mixes signs), counted.
+    pub contradicted: u64,
+}
+
 /// One sender as the summary and `v2xgw status` show it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SenderReport {
+    /// The sign of its measurement times, once decided from its data (`auto`).
+    pub measurement_time: Option<Decision>,
     /// Whether it is suspect now.
     pub suspect: bool,
     /// Receive time (TimestampIts ms) it last became suspect, if ever.
@@ -125,6 +141,7 @@ struct Health {
     suspect_since_ms: Option<f64>,
     times_suspected: u64,
     warned_ms: Option<f64>,
+    measurement_time: Option<(MeasurementTimeSign, Decision)>,
 }
 
 impl Health {
@@ -171,6 +188,52 @@ impl Senders {
         let health = self.health.entry(station_id).or_default();
         health.total.add(&evidence);
         health.window.push_back((now_ms, evidence));
+    }
+
+    /// The measurement-time sign of `station_id`, whose sign is `auto`, for an object reporting
+    /// `reported_ms` at receive time `now_ms`: the sign decided by its first nonzero time
+    /// (deciding it now, logged once, if this is that time), or the literal reading while
+    /// every time was zero (where both readings agree).
+    pub fn measurement_time(
+        &mut self,
+        station_id: u32,
+        reported_ms: i16,
+        now_ms: f64,
+    ) -> MeasurementTimeSign {
+        let room = self.health.len() < MAX_SENDERS || self.health.contains_key(&station_id);
+        let possible = MeasurementTimeSign::of_nonzero(reported_ms);
+        let Some(health) = room.then(|| self.health.entry(station_id).or_default()) else {
+            // Beyond the table: decided per object, which the sign itself settles.
+            return possible.unwrap_or_default();
+        };
+        match (&mut health.measurement_time, possible) {
+            (Some((sign, decision)), possible) => {
+                if possible.is_some_and(|p| p != *sign) {
+                    decision.contradicted += 1;
+                }
+                *sign
+            }
+            (None, Some(sign)) => {
+                info!(
+                    station_id,
+                    reading = sign.name(),
+                    reported_ms,
+                    "measurement-time sign decided: read the other way, this object would have \
+                     been measured after its message was generated"
+                );
+                health.measurement_time = Some((
+                    sign,
+                    Decision {
+                        reading: sign.name(),
+                        decided_its_ms: now_ms,
+                        evidence_ms: reported_ms,
+                        contradicted: 0,
+                    },
+                ));
+                sign
+            }
+            (None, None) => MeasurementTimeSign::default(),
+        }
     }
 
     /// Whether `station_id` is suspect.
@@ -239,6 +302,7 @@ impl Senders {
                 (
                     *id,
                     SenderReport {
+                        measurement_time: h.measurement_time.map(|(_, d)| d),
                         suspect: h.suspect,
                         suspect_since_its_ms: h.suspect_since_ms,
                         times_suspected: h.times_suspected,
@@ -311,6 +375,29 @@ mod tests {
         senders.review(100.0);
         assert!(senders.is_suspect(9), "8 of 120 rejected");
         assert!(!senders.is_suspect(10), "never heard of");
+    }
+
+    #[test]
+    fn the_first_nonzero_measurement_time_decides_its_sender_s_sign() {
+        let mut senders = Senders::default();
+        let literal = MeasurementTimeSign::MeasuredMinusGenerated;
+        let reverse = MeasurementTimeSign::GeneratedMinusMeasured;
+        assert_eq!(senders.measurement_time(4, 0, 0.0), literal);
+        assert_eq!(senders.report()[&4].measurement_time, None);
+        assert_eq!(senders.measurement_time(4, 19, 100.0), reverse);
+        assert_eq!(senders.measurement_time(4, 0, 200.0), reverse);
+        assert_eq!(senders.measurement_time(4, -5, 300.0), reverse);
+        let decision = senders.report()[&4].measurement_time.unwrap();
+        assert_eq!(
+            (
+                decision.reading,
+                decision.decided_its_ms,
+                decision.evidence_ms
+            ),
+            ("generated_minus_measured", 100.0, 19)
+        );
+        assert_eq!(decision.contradicted, 1);
+        assert_eq!(senders.measurement_time(8, -80, 0.0), literal);
     }
 
     #[test]

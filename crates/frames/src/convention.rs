@@ -115,8 +115,8 @@ pub struct ConventionOverrides {
     pub velocity: Option<VelocityConvention>,
     /// See [`CpmConventions::dimensions`].
     pub dimensions: Option<DimensionOrder>,
-    /// See [`CpmConventions::measurement_time`].
-    pub measurement_time: Option<MeasurementTimeSign>,
+    /// See [`CpmConventions::measurement_time`]; `auto` to decide it from the data.
+    pub measurement_time: Option<TimeSignReading>,
     /// See [`CpmConventions::yaw`].
     pub yaw: Option<YawConvention>,
     /// See [`CpmConventions::reference_point`].
@@ -129,7 +129,10 @@ impl ConventionOverrides {
         CpmConventions {
             velocity: self.velocity.unwrap_or(base.velocity),
             dimensions: self.dimensions.unwrap_or(base.dimensions),
-            measurement_time: self.measurement_time.unwrap_or(base.measurement_time),
+            measurement_time: match self.measurement_time {
+                Some(TimeSignReading::Declared(sign)) => sign,
+                Some(TimeSignReading::Auto) | None => base.measurement_time,
+            },
             yaw: self.yaw.unwrap_or(base.yaw),
             reference_point: self.reference_point.unwrap_or(base.reference_point),
         }
@@ -149,21 +152,104 @@ pub struct SenderConventions {
 }
 
 impl SenderConventions {
-    /// The conventions of station `station_id` of type `station_type` (a reserved code: those
-    /// of `Unknown`).
-    pub fn for_sender(&self, station_id: u32, station_type: StationType) -> CpmConventions {
-        let mut conventions = self.default.over(CpmConventions::default());
-        if let Some(of_type) = self.station_types.get(&station_type.configured_as()) {
-            conventions = of_type.over(conventions);
+    /// How station `station_id` of type `station_type` (a reserved code: as `Unknown`) is read.
+    /// Its measurement-time sign is decided from its data unless some level declares it.
+    pub fn for_sender(&self, station_id: u32, station_type: StationType) -> SenderReading {
+        let levels = [
+            Some(&self.default),
+            self.station_types.get(&station_type.configured_as()),
+            self.stations.get(&station_id),
+        ];
+        let mut reading = SenderReading {
+            conventions: CpmConventions::default(),
+            measurement_time: TimeSignReading::Auto,
+        };
+        for overrides in levels.into_iter().flatten() {
+            reading.conventions = overrides.over(reading.conventions);
+            if let Some(time) = overrides.measurement_time {
+                reading.measurement_time = time;
+            }
         }
-        if let Some(of_station) = self.stations.get(&station_id) {
-            conventions = of_station.over(conventions);
+        reading
+    }
+}
+
+/// How one sender is read: its conventions, and whether the sign of its measurement times is
+/// declared (then `conventions.measurement_time` is it) or to be decided from its data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SenderReading {
+    /// The conventions (the measurement-time sign only where declared).
+    pub conventions: CpmConventions,
+    /// The measurement-time sign, declared or `Auto`.
+    pub measurement_time: TimeSignReading,
+}
+
+/// The sign of a sender's measurement times as configured: declared, or decided from its data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TimeSignReading {
+    /// As declared.
+    Declared(MeasurementTimeSign),
+    /// Decided by the sender's first measurement time that is not zero: no sensor measures
+    /// after the message reporting the measurement is generated, so one of the two readings
+    /// of that time is impossible (see [`MeasurementTimeSign::of_nonzero`]).
+    Auto,
+}
+
+impl TimeSignReading {
+    /// The configuration value of [`TimeSignReading::Auto`].
+    pub const AUTO: &'static str = "auto";
+
+    /// Every configuration value: the signs' names, then `auto`.
+    pub const NAMES: [&'static str; MeasurementTimeSign::ALL.len() + 1] = {
+        let mut names = [Self::AUTO; MeasurementTimeSign::ALL.len() + 1];
+        let mut i = 0;
+        while i < MeasurementTimeSign::ALL.len() {
+            names[i] = MeasurementTimeSign::ALL[i].name();
+            i += 1;
         }
-        conventions
+        names
+    };
+
+    /// Its configuration value.
+    pub fn name(self) -> &'static str {
+        match self {
+            TimeSignReading::Declared(sign) => sign.name(),
+            TimeSignReading::Auto => Self::AUTO,
+        }
+    }
+}
+
+impl Serialize for TimeSignReading {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for TimeSignReading {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(deserializer)?;
+        if name == Self::AUTO {
+            return Ok(TimeSignReading::Auto);
+        }
+        MeasurementTimeSign::ALL
+            .iter()
+            .find(|sign| sign.name() == name)
+            .map(|sign| TimeSignReading::Declared(*sign))
+            .ok_or_else(|| serde::de::Error::unknown_variant(&name, &Self::NAMES))
     }
 }
 
 impl MeasurementTimeSign {
+    /// The only reading under which a reported time `reported_ms` (not zero) is a
+    /// measurement before generation.
+    pub fn of_nonzero(reported_ms: i16) -> Option<Self> {
+        match reported_ms.signum() {
+            -1 => Some(MeasurementTimeSign::MeasuredMinusGenerated),
+            1 => Some(MeasurementTimeSign::GeneratedMinusMeasured),
+            _ => None,
+        }
+    }
+
     /// Time of measurement minus the message's reference time, seconds, from the reported
     /// milliseconds.
     pub fn offset_s(self, reported_ms: i16) -> f64 {
@@ -222,21 +308,81 @@ mod tests {
                 },
             )]),
         };
-        let car = conventions.for_sender(1003, StationType::PassengerCar);
+        let car = conventions
+            .for_sender(1003, StationType::PassengerCar)
+            .conventions;
         assert_eq!(car.dimensions, DimensionOrder::LengthWidth);
         assert_eq!(car.velocity, VelocityConvention::GroundBody);
         assert_eq!(car.yaw, YawConvention::EastCounterClockwise);
         assert_eq!(car.reference_point, ReferencePointPolicy::Trust);
-        let other_car = conventions.for_sender(1004, StationType::PassengerCar);
+        let other_car = conventions
+            .for_sender(1004, StationType::PassengerCar)
+            .conventions;
         assert_eq!(other_car.yaw, YawConvention::Clockwise);
         // The id's table applies whatever type the station turns out to be.
-        let as_truck = conventions.for_sender(1003, StationType::HeavyTruck);
+        let as_truck = conventions
+            .for_sender(1003, StationType::HeavyTruck)
+            .conventions;
         assert_eq!(as_truck.velocity, VelocityConvention::Relative);
         assert_eq!(as_truck.yaw, YawConvention::EastCounterClockwise);
         assert_eq!(
             SenderConventions::default().for_sender(1, StationType::Other(200)),
-            CpmConventions::default()
+            SenderReading {
+                conventions: CpmConventions::default(),
+                measurement_time: TimeSignReading::Auto,
+            }
         );
+    }
+
+    #[test]
+    fn the_measurement_time_sign_is_auto_unless_declared_and_then_the_last_level_s() {
+        let declared = |sign| ConventionOverrides {
+            measurement_time: Some(TimeSignReading::Declared(sign)),
+            ..Default::default()
+        };
+        let conventions = SenderConventions {
+            default: declared(MeasurementTimeSign::GeneratedMinusMeasured),
+            station_types: HashMap::new(),
+            stations: HashMap::from([(
+                5,
+                ConventionOverrides {
+                    measurement_time: Some(TimeSignReading::Auto),
+                    ..Default::default()
+                },
+            )]),
+        };
+        let other = conventions.for_sender(4, StationType::Bus);
+        assert_eq!(
+            other.measurement_time,
+            TimeSignReading::Declared(MeasurementTimeSign::GeneratedMinusMeasured)
+        );
+        assert_eq!(
+            other.conventions.measurement_time,
+            MeasurementTimeSign::GeneratedMinusMeasured
+        );
+        assert_eq!(
+            conventions.for_sender(5, StationType::Bus).measurement_time,
+            TimeSignReading::Auto
+        );
+        let parsed: ConventionOverrides =
+            serde_json::from_str(r#"{"measurement_time": "auto"}"#).unwrap();
+        assert_eq!(parsed.measurement_time, Some(TimeSignReading::Auto));
+        let error = serde_json::from_str::<ConventionOverrides>(r#"{"measurement_time": "x"}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains("`measured_minus_generated`, `generated_minus_measured`, `auto`"),
+            "{error}"
+        );
+        assert_eq!(
+            MeasurementTimeSign::of_nonzero(19),
+            Some(MeasurementTimeSign::GeneratedMinusMeasured)
+        );
+        assert_eq!(
+            MeasurementTimeSign::of_nonzero(-80),
+            Some(MeasurementTimeSign::MeasuredMinusGenerated)
+        );
+        assert_eq!(MeasurementTimeSign::of_nonzero(0), None);
     }
 
     #[test]

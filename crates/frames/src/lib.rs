@@ -43,7 +43,7 @@ pub mod strip;
 pub use config::{BoundsConfig, StationBounds};
 pub use convention::{
     ConventionOverrides, CpmConventions, DimensionOrder, MeasurementTimeSign, ReferencePointPolicy,
-    SenderConventions, VelocityConvention, YawConvention,
+    SenderConventions, SenderReading, TimeSignReading, VelocityConvention, YawConvention,
 };
 pub use cpm_v1::offset_signs;
 pub use ego::EgoPose;
