@@ -343,3 +343,42 @@ fn auto_reads_ms_van3t_s_measurement_times_as_measured_before_generation() {
     assert!(decision.evidence_ms > 0);
     assert_eq!(decision.contradicted, 0);
 }
+
+/// A sender whose GNSS is 6 m off north (its confidences bound 1.6 to 3 m): its own CAM track
+/// and its CPM objects are where no other source sees them. It is suspect within 2 s of its
+/// first message, and every set without its sources contains the truth.
+#[test]
+fn a_sender_biased_beyond_its_bounds_is_suspect_and_the_others_stay_sound() {
+    let text = std::fs::read_to_string(common::repo(SCENARIO)).expect("scenario");
+    let sv = text.find("station_id = 1003").expect("the SV");
+    let text = format!(
+        "{}station_id = 1003\nposition_bias_m = [0.0, 6.0]{}",
+        &text[..sv],
+        &text[sv + "station_id = 1003".len()..]
+    );
+    let simulated = Simulated::new("conventions-biased", &text);
+    let checked = simulated.check(CONFIG);
+    let first_ms = simulated.first_message_ms(SV, MessageType::Cam);
+    let after_ms = checked
+        .suspect_since_ms(SV)
+        .expect("the biased SV is suspect")
+        - first_ms;
+    let without = checked.misses_without(SV);
+    println!(
+        "biased SV: suspect {after_ms} ms after its first CAM; {} misses, {} of sets without it; \
+         evidence {}",
+        checked.misses.len(),
+        without.len(),
+        checked.summary["senders"][SV.to_string()]["total"]
+    );
+    assert!(after_ms <= 2000.0, "suspect only after {after_ms} ms");
+    assert!(without.is_empty(), "{:?}", &without[..without.len().min(3)]);
+    for other in [1001, 1002, 2001] {
+        assert_eq!(
+            checked.suspect_since_ms(other),
+            None,
+            "{other} suspect: {}",
+            checked.summary["senders"]
+        );
+    }
+}

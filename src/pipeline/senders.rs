@@ -241,10 +241,15 @@ impl Senders {
         self.health.get(&station_id).is_some_and(|h| h.suspect)
     }
 
-    /// Drops evidence older than the window at `now_ms`, decides who is suspect, and logs
-    /// each change (and, at most every ten seconds, that a sender is still suspect).
+    /// Drops evidence older than the window at `now_ms`, decides who is suspect (at most one
+    /// new suspect each time: the one furthest past its thresholds, whereupon the others'
+    /// conflicts so far are forgotten), and logs each change (and, at most every ten seconds,
+    /// that a sender is still suspect).
     pub fn review(&mut self, now_ms: f64) {
         let s = self.settings;
+        // At most one new suspect per review, the one furthest past its threshold: while a
+        // faulty sender goes unflagged, the senders it contradicts gather conflicts too.
+        let mut worst: Option<(u32, f64)> = None;
         for (station_id, health) in &mut self.health {
             while health
                 .window
@@ -256,14 +261,13 @@ impl Senders {
             let e = health.windowed();
             let rejected = e.rejected_share(s.min_evidence);
             let conflicts = e.conflict_share(s.min_evidence);
-            let over = rejected.is_some_and(|r| r > s.max_rejected_share)
-                || conflicts.is_some_and(|c| c > s.max_conflict_share);
+            // How far past the thresholds (above 1: over one of them).
+            let excess = (rejected.unwrap_or(0.0) / s.max_rejected_share)
+                .max(conflicts.unwrap_or(0.0) / s.max_conflict_share);
             let under = rejected.is_none_or(|r| r < 0.5 * s.max_rejected_share)
                 && conflicts.is_none_or(|c| c < 0.5 * s.max_conflict_share);
-            if !health.suspect && over {
-                health.suspect = true;
-                health.suspect_since_ms = Some(now_ms);
-                health.times_suspected += 1;
+            if !health.suspect && excess > 1.0 && worst.is_none_or(|(_, w)| excess > w) {
+                worst = Some((*station_id, excess));
             } else if health.suspect && under {
                 health.suspect = false;
                 health.warned_ms = None;
@@ -275,10 +279,27 @@ impl Senders {
                     contested = e.contested,
                     "sender no longer suspect"
                 );
-                continue;
             }
+        }
+        if let Some((suspect_id, _)) = worst {
+            for (station_id, health) in &mut self.health {
+                if *station_id == suspect_id {
+                    health.suspect = true;
+                    health.suspect_since_ms = Some(now_ms);
+                    health.times_suspected += 1;
+                } else if !health.suspect {
+                    // Their conflicts so far may be the new suspect's doing: start over.
+                    for (_, e) in &mut health.window {
+                        e.contested = 0;
+                        e.conflicts = 0;
+                    }
+                }
+            }
+        }
+        for (station_id, health) in &mut self.health {
             if health.suspect && health.warned_ms.is_none_or(|t| now_ms - t >= WARN_EVERY_MS) {
                 health.warned_ms = Some(now_ms);
+                let e = health.windowed();
                 warn!(
                     station_id,
                     rejected_strips = e.rejected_strips,

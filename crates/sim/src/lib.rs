@@ -249,11 +249,19 @@ pub fn simulate(scenario: &Scenario, seed: u64) -> anyhow::Result<Simulation> {
                         .fold(f64::INFINITY, f64::min),
                 })
             });
+            // A biased receiver reports around where it believes it is.
+            let believed = match station.position_bias_m {
+                Some([east_m, north_m]) => StationGeometry {
+                    reference_enu_m: geometry.reference_enu_m + Vector2::new(east_m, north_m),
+                    ..*geometry
+                },
+                None => *geometry,
+            };
             reports.push(
                 self_report(
                     &mut noise,
                     &frame,
-                    geometry,
+                    &believed,
                     &station.confidence,
                     size,
                     min_scale(&bounds),

@@ -192,6 +192,10 @@ pub struct Station {
     /// (optional: the literal readings, objects measured at generation).
     #[serde(default)]
     pub writes: WriterStyle,
+    /// A positioning error the station does not know of, m east and north: its reported
+    /// reference position (CAM, CPM, GN) is off by this besides the noise, beyond its
+    /// confidence when larger than it. For testing how the daemon takes a faulty sender.
+    pub position_bias_m: Option<[f64; 2]>,
 }
 
 impl Station {
@@ -388,6 +392,12 @@ impl Scenario {
         );
         if let Some(range) = s.sensor_range_m {
             ensure!(range > 0.0, "{at}: sensor_range_m must be > 0");
+        }
+        if let Some(bias) = s.position_bias_m {
+            ensure!(
+                bias.iter().all(|b| b.is_finite()),
+                "{at}: position_bias_m is not finite"
+            );
         }
         ensure!(
             s.writes.measured_before_ms <= 1000,

@@ -254,13 +254,21 @@ struct StepTracks<'a> {
     headings: Vec<HeadingInterval>,
 }
 
-/// Per sender: its tracks at this step, those contested (another source's track, or the
-/// ego's own, within `near_m` between their position boxes) and those in conflict (that could
-/// be none of those near road users: no near set meets theirs with size and heading bounds
-/// that meet too; or left out of their group's fusion, `left_out`). One road user seen by two sources within their bounds passes both tests;
-/// a track near another source's road user that can be none of them is a misread, a bias, or
-/// a road user only this sender sees right beside one it shares: the share over a window
-/// tells them apart.
+/// How many senders the ego's own track counts as: the gateway's own pose outweighs one
+/// other sender's claim.
+const EGO_BACKING: usize = 2;
+
+/// Per sender: its tracks at this step, those contested and those in conflict.
+///
+/// A track is contested when a road user of its class that more sources back than its group
+/// (distinct senders, none of them suspect; the ego's own track counts as [`EGO_BACKING`])
+/// lies within `near_m` of it (between position boxes); in conflict when it could be none of
+/// those road users (no such set meets its own with size and heading bounds that meet too),
+/// or when its group agreed without it (`left_out`). One road user seen by two sources within their bounds
+/// passes both tests. A track near a better-backed road user it cannot be is a misread, a
+/// bias, or a road user only this sender sees right beside one others share: the share over
+/// a window tells them apart. Two lone tracks that contradict each other say nothing about
+/// which one is wrong, so neither counts.
 fn conflicts(
     step: &StepTracks<'_>,
     groups: &[Group],
@@ -269,6 +277,23 @@ fn conflicts(
     near_m: f64,
 ) -> Result<BTreeMap<u32, Evidence>, String> {
     let (keys, estimates) = (&step.keys, &step.estimates);
+    let trusted =
+        |source: u64| u32::try_from(source).is_ok_and(|id| !context.senders.is_suspect(id));
+    // Per track: the number of distinct trusted senders in its group.
+    let mut backing = vec![0usize; keys.len()];
+    for group in groups {
+        let mut sources: Vec<u64> = group
+            .members
+            .iter()
+            .map(|&m| keys[m].source)
+            .filter(|&s| trusted(s))
+            .collect();
+        sources.sort_unstable();
+        sources.dedup();
+        for &m in &group.members {
+            backing[m] = sources.len();
+        }
+    }
     let hulls: Vec<IntervalHull> = estimates.iter().map(|e| e.set.interval_hull()).collect();
     let ego = context
         .ego_track
@@ -276,32 +301,47 @@ fn conflicts(
     let ego_source = u64::from(context.ego_station_id);
     let mut evidence: BTreeMap<u32, Evidence> = BTreeMap::new();
     for group in groups {
+        let own_backing = group
+            .members
+            .iter()
+            .map(|&m| keys[m].source)
+            .collect::<std::collections::BTreeSet<_>>()
+            .len();
         for &i in &group.members {
             let source = keys[i].source;
             let Ok(station_id) = u32::try_from(source) else {
                 continue;
             };
-            let near =
-                |hull: &IntervalHull| hulls[i].distance_over(hull, &POSITION_COORDS) < near_m;
-            // The near road users: set, entry and heading of each.
-            let mut others: Vec<(&Zonotope, &TrackEntry, &HeadingInterval)> = (0..keys.len())
-                .filter(|&j| keys[j].source != source && near(&hulls[j]))
-                .map(|j| (&estimates[j].set, step.entries[j], &step.headings[j]))
-                .collect();
-            if let (Some((set, hull)), Some(prediction)) = (&ego, context.ego_track) {
-                if source != ego_source && near(hull) {
-                    others.push((set, prediction.entry, &prediction.heading));
-                }
-            }
-            let grouped = group.members.iter().any(|&m| keys[m].source != source);
+            let e = evidence.entry(station_id).or_default();
+            e.object_steps += 1;
             if left_out.contains(&i) {
                 // Its group agreed without it: it contradicts the other sources.
-                let e = evidence.entry(station_id).or_default();
-                e.object_steps += 1;
                 e.contested += 1;
                 e.conflicts += 1;
                 continue;
             }
+            let near =
+                |hull: &IntervalHull| hulls[i].distance_over(hull, &POSITION_COORDS) < near_m;
+            // The near, better-backed road users: set, entry and heading of each.
+            let mut others: Vec<(&Zonotope, &TrackEntry, &HeadingInterval)> = (0..keys.len())
+                .filter(|&j| {
+                    keys[j].source != source
+                        && backing[j] > own_backing
+                        && step.entries[j].class == step.entries[i].class
+                        && near(&hulls[j])
+                })
+                .map(|j| (&estimates[j].set, step.entries[j], &step.headings[j]))
+                .collect();
+            if let (Some((set, hull)), Some(prediction)) = (&ego, context.ego_track) {
+                if source != ego_source
+                    && EGO_BACKING > own_backing
+                    && prediction.entry.class == step.entries[i].class
+                    && near(hull)
+                {
+                    others.push((set, prediction.entry, &prediction.heading));
+                }
+            }
+            let grouped = group.members.iter().any(|&m| keys[m].source != source);
             let mut conflict = !others.is_empty() && !grouped;
             for (set, entry, heading) in &others {
                 if !conflict {
@@ -315,7 +355,6 @@ fn conflicts(
                 conflict = !could_be;
             }
             let e = evidence.entry(station_id).or_default();
-            e.object_steps += 1;
             e.contested += u64::from(!others.is_empty());
             e.conflicts += u64::from(conflict);
         }
