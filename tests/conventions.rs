@@ -204,6 +204,13 @@ fn the_measurement_time_sign_is_decided_from_the_first_nonzero_time_unless_decla
         println!("{name}: measurement_time decided {after_ms} ms after the SV's first CPM");
         assert_eq!(after_ms, 106.0, "{name}: {decision}");
         assert_eq!(decision["contradicted"], 0);
+        let logged = auto.log_lines("measurement-time sign decided");
+        assert_eq!(logged.len(), 1, "{name}: one line per decision: {logged:?}");
+        assert!(
+            logged[0].contains("station_id=1003") && logged[0].contains(sign),
+            "{}",
+            logged[0]
+        );
         // Declared the other way round, the SV's sets are a second off.
         let other = if sign == "generated_minus_measured" {
             "measured_minus_generated"
@@ -373,6 +380,14 @@ fn a_sender_biased_beyond_its_bounds_is_suspect_and_the_others_stay_sound() {
     );
     assert!(after_ms <= 2000.0, "suspect only after {after_ms} ms");
     assert!(without.is_empty(), "{:?}", &without[..without.len().min(3)]);
+    // One WARN line in the 10 s run (repeated at most every 10 s), naming the SV.
+    let warned = checked.log_lines("suspect sender");
+    assert_eq!(warned.len(), 1, "{warned:?}");
+    assert!(
+        warned[0].contains("WARN") && warned[0].contains("station_id=1003"),
+        "{}",
+        warned[0]
+    );
     for other in [1001, 1002, 2001] {
         assert_eq!(
             checked.suspect_since_ms(other),

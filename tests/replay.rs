@@ -85,6 +85,19 @@ fn malformed_and_random_datagrams_leave_the_good_output_unchanged() {
     let not_used = total(&accounting["rejected"]) + total(&accounting["dropped"])
         - total(&c["accounting"]["dropped"]);
     assert_eq!(not_used, bad.len() as u64, "{d}");
+    // The log names the malformed datagrams, at most one WARN line per kind every 10 s of
+    // the capture's clock (the capture lasts 10 s: one or two per kind).
+    let kinds = accounting["rejected"].as_object().expect("by reason").len();
+    let warned = dirty
+        .stderr
+        .lines()
+        .filter(|l| l.contains("WARN") && l.contains("malformed datagram rejected"))
+        .count();
+    assert!(
+        kinds <= warned && warned <= 2 * kinds,
+        "{warned} WARN lines for {kinds} kinds of rejection among {} bad datagrams",
+        total(&accounting["rejected"])
+    );
     println!(
         "{} bad datagrams among {} good: rejected by reason {}, dropped {}",
         bad.len(),

@@ -1,6 +1,6 @@
 //! `v2xgw status`: reads a running daemon's metrics endpoint and prints its accounting:
 //! datagrams received, decoded per type, rejected and dropped per reason, and whether they
-//! add up.
+//! add up; and its senders: the suspects, and the measurement-time signs decided.
 
 use std::collections::BTreeMap;
 use std::io::{Read, Write};
@@ -12,7 +12,8 @@ use anyhow::{bail, Context};
 use serde_json::json;
 
 use v2xgw::daemon::metrics::{
-    DECODED, DROPPED, KERNEL_DROPS, PUBLISHED, RECEIVED, REJECTED, TRACKS,
+    DECODED, DROPPED, KERNEL_DROPS, PUBLISHED, RECEIVED, REJECTED, SENDER_MEASUREMENT_TIME,
+    SENDER_SUSPECT, TRACKS,
 };
 
 /// Arguments of `v2xgw status`.
@@ -80,6 +81,10 @@ struct Status {
     kernel_drops: BTreeMap<String, u64>,
     tracks: u64,
     published: u64,
+    /// Per sender once suspect: whether it is now.
+    suspects: BTreeMap<String, bool>,
+    /// Per sender: its measurement-time sign decided from its data.
+    measurement_time: BTreeMap<String, String>,
 }
 
 impl Status {
@@ -94,11 +99,23 @@ impl Status {
             let Ok(value) = value.parse::<f64>().map(|v| v.max(0.0) as u64) else {
                 continue;
             };
-            let (name, label) = match series.split_once('{') {
-                Some((name, labels)) => (name, label_value(labels)),
-                None => (series, String::new()),
-            };
+            let (name, labels) = series.split_once('{').unwrap_or((series, ""));
+            let label = label_value(labels);
             let map = match name {
+                SENDER_SUSPECT => {
+                    status.suspects.insert(label, value == 1);
+                    continue;
+                }
+                SENDER_MEASUREMENT_TIME => {
+                    let named = |key: &str| {
+                        labels
+                            .find(&format!("{key}=\""))
+                            .map_or_else(String::new, |at| label_value(&labels[at..]))
+                    };
+                    let (station, reading) = (named("station_id"), named("reading"));
+                    status.measurement_time.insert(station, reading);
+                    continue;
+                }
                 RECEIVED => &mut status.received,
                 DECODED => &mut status.decoded,
                 REJECTED => &mut status.rejected,
@@ -140,11 +157,19 @@ impl Status {
             "kernel_drops_by_input": self.kernel_drops,
             "tracks": self.tracks,
             "objects_published": self.published,
+            "suspect_senders": self
+                .suspects
+                .iter()
+                .filter(|(_, now)| **now)
+                .map(|(id, _)| id.as_str())
+                .collect::<Vec<_>>(),
+            "once_suspect_senders": self.suspects.keys().collect::<Vec<_>>(),
+            "measurement_time_by_sender": self.measurement_time,
         })
     }
 }
 
-/// The value of the first (only) label in `labels` (`key="value"}`), unescaped.
+/// The value of the first label in `labels` (`key="value"...`), unescaped.
 fn label_value(labels: &str) -> String {
     let Some((_, rest)) = labels.split_once("=\"") else {
         return String::new();
@@ -176,11 +201,26 @@ mod tests {
             other_metric 99\n";
         let status = Status::parse(text);
         assert_eq!(status.received["obu"], 10);
+        assert!(status.suspects.is_empty());
         assert_eq!(status.rejected["gn/truncated"], 3);
         assert_eq!(status.tracks, 4);
         assert!(status.balances());
         let unbalanced = Status::parse(&text.replace("} 6", "} 5"));
         assert!(!unbalanced.balances());
+    }
+
+    #[test]
+    fn reads_the_senders_suspects_and_decisions() {
+        let text = "v2xgw_sender_suspect{station_id=\"1003\"} 1\n\
+            v2xgw_sender_suspect{station_id=\"7\"} 0\n\
+            v2xgw_sender_measurement_time{reading=\"generated_minus_measured\",station_id=\"100\"} 1\n";
+        let json = Status::parse(text).to_json();
+        assert_eq!(json["suspect_senders"], json!(["1003"]));
+        assert_eq!(json["once_suspect_senders"], json!(["1003", "7"]));
+        assert_eq!(
+            json["measurement_time_by_sender"],
+            json!({"100": "generated_minus_measured"})
+        );
     }
 
     #[test]

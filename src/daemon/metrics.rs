@@ -7,7 +7,10 @@ use anyhow::Context;
 use metrics::{counter, gauge, histogram};
 use metrics_exporter_prometheus::PrometheusBuilder;
 
+use std::collections::BTreeMap;
+
 use crate::pipeline::accounting::Outcome;
+use crate::pipeline::senders::SenderReport;
 
 /// Datagrams received per input (counted before the queue).
 pub const RECEIVED: &str = "v2xgw_datagrams_received_total";
@@ -27,6 +30,10 @@ pub const PUBLISHED: &str = "v2xgw_objects_published_total";
 pub const LATENCY: &str = "v2xgw_datagram_latency_seconds";
 /// Planner datagrams that could not be sent.
 pub const PLANNER_ERRORS: &str = "v2xgw_planner_send_errors_total";
+/// 1 while a sender (label `station_id`) is suspect, 0 after; only senders once suspect.
+pub const SENDER_SUSPECT: &str = "v2xgw_sender_suspect";
+/// 1 for the measurement-time sign (label `reading`) decided for a sender (`station_id`).
+pub const SENDER_MEASUREMENT_TIME: &str = "v2xgw_sender_measurement_time";
 
 /// Latency histogram buckets, seconds (10 us .. 1 s).
 const LATENCY_BUCKETS_S: [f64; 11] = [
@@ -78,6 +85,24 @@ pub fn published(count: usize) {
 /// Counts a failed planner send.
 pub fn planner_error() {
     counter!(PLANNER_ERRORS).increment(1);
+}
+
+/// Sets the suspect and decision gauges of every sender that was ever suspect or decided.
+pub fn senders(report: &BTreeMap<u32, SenderReport>) {
+    for (station_id, sender) in report {
+        if sender.times_suspected > 0 {
+            gauge!(SENDER_SUSPECT, "station_id" => station_id.to_string())
+                .set(f64::from(u8::from(sender.suspect)));
+        }
+        if let Some(decision) = sender.measurement_time {
+            gauge!(
+                SENDER_MEASUREMENT_TIME,
+                "station_id" => station_id.to_string(),
+                "reading" => decision.reading
+            )
+            .set(1.0);
+        }
+    }
 }
 
 /// Sets an input's kernel drop count.

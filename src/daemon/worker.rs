@@ -93,6 +93,7 @@ pub fn run(mut pipeline: Pipeline, mut outputs: Outputs, events: Receiver<Event>
                         for publication in pipeline.advance(now) {
                             outputs.publish(&publication);
                         }
+                        metrics::senders(&pipeline.senders());
                     }
                 }
                 continue;
@@ -117,6 +118,9 @@ pub fn run(mut pipeline: Pipeline, mut outputs: Outputs, events: Receiver<Event>
                 });
                 for publication in &ingested.publications {
                     outputs.publish(publication);
+                }
+                if !ingested.publications.is_empty() {
+                    metrics::senders(&pipeline.senders());
                 }
                 metrics::outcome(&ingested.outcome);
                 metrics::latency(received.elapsed().as_secs_f64());

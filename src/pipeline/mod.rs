@@ -20,6 +20,7 @@ mod cpm;
 mod ego;
 mod nav;
 pub mod publish;
+mod rate_limit;
 pub mod reasons;
 pub mod senders;
 pub mod settings;
@@ -29,7 +30,8 @@ pub mod tracks;
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
 
-use tracing::debug;
+use rate_limit::RateLimit;
+use tracing::{debug, warn};
 use v2xgw_codec::link::{c2p, parse_datagram, Framing};
 use v2xgw_codec::view::{view, GenerationTime};
 use v2xgw_codec::{decode_with_port, ItsMessage};
@@ -45,6 +47,9 @@ use reasons::{Decoded, DropReason, Rejection};
 use senders::{SenderReport, Senders};
 use settings::{Settings, PUBLISH_PERIOD_MS};
 use tracks::{station_key, TrackTable};
+
+/// At most one WARN line per kind of malformed datagram this often, ms.
+const REJECTION_LOG_PERIOD_MS: f64 = 10_000.0;
 
 /// One datagram as it arrived.
 #[derive(Debug, Clone, Copy)]
@@ -95,6 +100,8 @@ pub struct Pipeline {
     associator: Associator,
     /// Evidence about each sender, and the suspects.
     senders: Senders,
+    /// Rate of the WARN lines for malformed datagrams.
+    rejection_log: RateLimit,
     accounting: Accounting,
     next_step_ms: Option<f64>,
     clock_unix_ns: Option<i128>,
@@ -128,6 +135,7 @@ impl Pipeline {
             tracks: TrackTable::default(),
             associator: Associator::new(),
             senders,
+            rejection_log: RateLimit::new(REJECTION_LOG_PERIOD_MS),
             accounting: Accounting::default(),
             next_step_ms: None,
             clock_unix_ns: None,
@@ -286,6 +294,9 @@ impl Pipeline {
                 "datagram not used"
             );
         }
+        if let Outcome::Rejected(rejection) = &outcome {
+            self.warn_rejected(rejection, its_ms_from_unix_ns(arrival.received_unix_ns));
+        }
         self.accounting.count(&outcome);
         Ingested {
             outcome,
@@ -297,7 +308,23 @@ impl Pipeline {
     /// whose IP/UDP layers did not parse).
     pub fn reject(&mut self, rejection: Rejection) {
         debug!(reason = %rejection, "datagram rejected");
+        let now_ms = self.clock_unix_ns.map_or(0.0, its_ms_from_unix_ns);
+        self.warn_rejected(&rejection, now_ms);
         self.accounting.count(&Outcome::Rejected(rejection));
+    }
+
+    /// A WARN line for a malformed datagram: at most one per kind of rejection every ten
+    /// seconds of the receive clock, with how many of that kind came in between (each one is
+    /// counted and logged at DEBUG anyway).
+    fn warn_rejected(&mut self, rejection: &Rejection, now_ms: f64) {
+        let reason = rejection.to_string();
+        if let Some(since) = self.rejection_log.allow(&reason, now_ms) {
+            warn!(
+                reason = reason.as_str(),
+                since_last_line = since,
+                "malformed datagram rejected"
+            );
+        }
     }
 
     fn process(&mut self, arrival: &Arrival<'_>, publications: &mut Vec<Publication>) -> Outcome {

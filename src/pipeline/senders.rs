@@ -307,7 +307,7 @@ impl Senders {
                     conflicts = e.conflicts,
                     contested = e.contested,
                     window_s = s.window_ms / 1000.0,
-                    policy = ?s.policy,
+                    policy = s.policy.name(),
                     "suspect sender: its sets contradict its own tracks or the other sources \
                      (a CPM convention other than the one declared, or a bias beyond its bounds)"
                 );

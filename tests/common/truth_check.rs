@@ -18,6 +18,8 @@ pub struct Checked {
     pub objects: Vec<Value>,
     /// The replay's summary line.
     pub summary: Value,
+    /// Its log (standard error).
+    pub log: String,
     /// How many were checked (those published at a truth step).
     pub checked: usize,
     /// Every miss, in words.
@@ -67,6 +69,7 @@ pub fn check_replay(capture: &str, truth: &str, config: &str) -> Checked {
     let mut c = Checked {
         objects: Vec::new(),
         summary: summary.clone(),
+        log: output.stderr.clone(),
         checked: 0,
         misses: Vec::new(),
         missed_objects: Vec::new(),
@@ -172,6 +175,11 @@ impl Checked {
             .filter(|(_, &i)| !self.has_source(i, station_id))
             .map(|(m, _)| m.as_str())
             .collect()
+    }
+
+    /// The log lines containing `text`.
+    pub fn log_lines(&self, text: &str) -> Vec<&str> {
+        self.log.lines().filter(|l| l.contains(text)).collect()
     }
 
     /// Receive time (TimestampIts ms) `station_id` became suspect, if it did.
