@@ -17,6 +17,8 @@ use v2xgw_frames::MeasurementTimeSign;
 
 /// Most senders watched at once (a flood of station ids cannot grow the table beyond it).
 const MAX_SENDERS: usize = 4096;
+/// A sender not heard for this long is forgotten (pseudonyms change), ms.
+const FORGET_AFTER_MS: f64 = 300_000.0;
 /// A sender still suspect is reported again at most this often, ms.
 const WARN_EVERY_MS: f64 = 10_000.0;
 
@@ -142,6 +144,8 @@ struct Health {
     times_suspected: u64,
     warned_ms: Option<f64>,
     measurement_time: Option<(MeasurementTimeSign, Decision)>,
+    /// Receive time of its latest evidence or measurement time, ms.
+    heard_ms: f64,
 }
 
 impl Health {
@@ -186,6 +190,7 @@ impl Senders {
             return;
         }
         let health = self.health.entry(station_id).or_default();
+        health.heard_ms = health.heard_ms.max(now_ms);
         health.total.add(&evidence);
         health.window.push_back((now_ms, evidence));
     }
@@ -206,6 +211,7 @@ impl Senders {
             // Beyond the table: decided per object, which the sign itself settles.
             return possible.unwrap_or_default();
         };
+        health.heard_ms = health.heard_ms.max(now_ms);
         match (&mut health.measurement_time, possible) {
             (Some((sign, decision)), possible) => {
                 if possible.is_some_and(|p| p != *sign) {
@@ -241,12 +247,15 @@ impl Senders {
         self.health.get(&station_id).is_some_and(|h| h.suspect)
     }
 
-    /// Drops evidence older than the window at `now_ms`, decides who is suspect (at most one
+    /// Forgets senders not heard for five minutes, drops evidence older than the window at
+    /// `now_ms`, decides who is suspect (at most one
     /// new suspect each time: the one furthest past its thresholds, whereupon the others'
     /// conflicts so far are forgotten), and logs each change (and, at most every ten seconds,
     /// that a sender is still suspect).
     pub fn review(&mut self, now_ms: f64) {
         let s = self.settings;
+        self.health
+            .retain(|_, health| now_ms - health.heard_ms < FORGET_AFTER_MS);
         // At most one new suspect per review, the one furthest past its threshold: while a
         // faulty sender goes unflagged, the senders it contradicts gather conflicts too.
         let mut worst: Option<(u32, f64)> = None;
@@ -419,6 +428,18 @@ mod tests {
         );
         assert_eq!(decision.contradicted, 1);
         assert_eq!(senders.measurement_time(8, -80, 0.0), literal);
+    }
+
+    #[test]
+    fn a_sender_not_heard_for_five_minutes_is_forgotten() {
+        let mut senders = Senders::default();
+        senders.record(3, 0.0, objects(20, 20));
+        senders.review(100.0);
+        assert!(senders.is_suspect(3));
+        senders.review(299_000.0);
+        assert!(senders.report().contains_key(&3));
+        senders.review(300_000.0);
+        assert!(!senders.report().contains_key(&3) && !senders.is_suspect(3));
     }
 
     #[test]
