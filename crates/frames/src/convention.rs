@@ -39,70 +39,55 @@ pub struct CpmConventions {
 }
 
 v2xgw_its::named_enum! {
-    /// What a CPM v1 vehicle sender's `xSpeed`/`ySpeed` are.
+    /// What a CPM v1 vehicle sender's `xSpeed`/`ySpeed` are. The TR's reading, `relative`, is
+    /// the velocity relative to the moving sender in its body axes (x forward, y left): the
+    /// ground velocity adds the sender's own.
     #[derive(Default)]
     pub enum VelocityConvention {
-        /// The TR's reading: the object's velocity relative to the moving sender, in its body
-        /// axes (x forward, y left); the ground velocity adds the sender's own.
-        #[default]
+        #[doc = "Relative to the sender, in its body axes (the TR)."] #[default]
         Relative = "relative",
-        /// The ground velocity, in the sender's body axes.
-        GroundBody = "ground_body",
-        /// The ground velocity, in east/north axes.
-        GroundEastNorth = "ground_east_north",
+        #[doc = "The ground velocity, in the sender's body axes."] GroundBody = "ground_body",
+        #[doc = "The ground velocity, in east/north axes."] GroundEastNorth = "ground_east_north",
     }
-}
 
-v2xgw_its::named_enum! {
-    /// Which CPM v1 planar dimension is the object's length.
+    /// Which CPM v1 planar dimension is the object's length. The TR's reading: dimension 1
+    /// lies across the yaw (the width), dimension 2 along it (the length).
     #[derive(Default)]
     pub enum DimensionOrder {
-        /// The TR's reading: dimension 1 across the yaw (width), dimension 2 along it (length).
-        #[default]
+        #[doc = "Dimension 1 the width, 2 the length (the TR)."] #[default]
         WidthLength = "width_length",
-        /// Dimension 1 is the length, dimension 2 the width.
-        LengthWidth = "length_width",
+        #[doc = "Dimension 1 the length, 2 the width."] LengthWidth = "length_width",
     }
-}
 
-v2xgw_its::named_enum! {
-    /// The sign of a perceived object's measurement time.
+    /// The sign of a perceived object's measurement time. The TR's and the CDD's reading:
+    /// time of measurement minus the message's reference time, so an object measured before
+    /// the message was generated has a negative value.
     #[derive(Default)]
     pub enum MeasurementTimeSign {
-        /// The TR's and the CDD's reading: time of measurement minus the message's reference
-        /// time, so an object measured before the message was generated has a negative value.
-        #[default]
+        #[doc = "Measured minus generated (the TR, the CDD)."] #[default]
         MeasuredMinusGenerated = "measured_minus_generated",
-        /// The reverse: positive for an object measured before generation.
+        #[doc = "Generated minus measured: positive when measured before."]
         GeneratedMinusMeasured = "generated_minus_measured",
     }
-}
 
-v2xgw_its::named_enum! {
-    /// What a CPM v1 `yawAngle` is measured from, and which way.
+    /// What a CPM v1 `yawAngle` is measured from, and which way. The TR's reading:
+    /// counter-clockwise from the reporting frame's x axis.
     #[derive(Default)]
     pub enum YawConvention {
-        /// The TR's reading: counter-clockwise from the reporting frame's x axis.
-        #[default]
+        #[doc = "Counter-clockwise from the frame's x axis (the TR)."] #[default]
         CounterClockwise = "counter_clockwise",
-        /// Clockwise from the reporting frame's x axis.
-        Clockwise = "clockwise",
-        /// Counter-clockwise from east, whatever the reporting frame (an absolute map yaw).
+        #[doc = "Clockwise from the frame's x axis."] Clockwise = "clockwise",
+        #[doc = "Counter-clockwise from east, whatever the frame: a map yaw."]
         EastCounterClockwise = "east_counter_clockwise",
     }
-}
 
-v2xgw_its::named_enum! {
-    /// Whether a CPM v1 `objectRefPoint` is trusted.
+    /// Whether a CPM v1 `objectRefPoint` is trusted. Untrusted, the reported position is some
+    /// point of the box whatever the code says: the box centre is then anywhere within half
+    /// the largest length and width of it, along the object's axes.
     #[derive(Default)]
     pub enum ReferencePointPolicy {
-        /// The reported position is the named point of the object's box.
-        #[default]
-        Trust = "trust",
-        /// The reported position is some point of the box, whatever the code says: the box
-        /// centre is then anywhere within half the largest length and width of it, along the
-        /// object's axes.
-        Unknown = "unknown",
+        #[doc = "The position is the named point of the box."] #[default] Trust = "trust",
+        #[doc = "The position is some point of the box."] Unknown = "unknown",
     }
 }
 

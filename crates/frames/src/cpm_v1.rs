@@ -31,8 +31,8 @@
 //!   `time_offset_s = t_measurement - t_generation`.
 //!
 //! Those are the literal readings, and the defaults. Senders in the field write several of
-//! these fields otherwise; [`CpmConventions`] says how one sender does, and [`parts`] reads
-//! its objects accordingly (see [`crate::convention`]).
+//! these fields otherwise; [`CpmConventions`] says how one sender does, and
+//! [`crate::measure_object`] reads its objects accordingly (see [`crate::convention`]).
 
 use std::f64::consts::PI;
 

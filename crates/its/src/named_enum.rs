@@ -1,7 +1,7 @@
 //! Fieldless enums whose variants have stable snake_case names, shared by logs, metrics, JSON
 //! and configuration.
 
-/// Declares a fieldless enum whose variants have stable names: the enum (serialised by those
+/// Declares fieldless enums (one or several) whose variants have stable names: the enum (serialised by those
 /// names; the calling crate needs `serde` with `derive`), `ALL` (every variant, in declaration
 /// order), `name()` and `Display` (the name). Attributes before `pub enum`, such as doc
 /// comments or `#[derive(Default)]`, go on the enum; those before a variant, on the variant.
@@ -25,8 +25,17 @@
 #[macro_export]
 macro_rules! named_enum {
     (
-        $(#[$meta:meta])*
-        pub enum $name:ident {
+        $(
+            $(#[$meta:meta])*
+            pub enum $name:ident {
+                $($(#[$variant_meta:meta])* $variant:ident = $text:literal,)+
+            }
+        )+
+    ) => {$(
+        $crate::named_enum!(@one $(#[$meta])* $name { $($(#[$variant_meta])* $variant = $text,)+ });
+    )+};
+    (
+        @one $(#[$meta:meta])* $name:ident {
             $($(#[$variant_meta:meta])* $variant:ident = $text:literal,)+
         }
     ) => {

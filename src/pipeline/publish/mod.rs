@@ -44,7 +44,7 @@ pub struct Step {
     /// The road users.
     pub objects: Vec<FusedObject>,
     /// What the step says about each sender: its tracks, and those in conflict (see
-    /// [`conflicts`]).
+    /// `conflicts`).
     pub evidence: BTreeMap<u32, Evidence>,
 }
 
