@@ -106,7 +106,7 @@ impl Evidence {
 
 /// A convention decided from a sender's data.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Decision {
+pub struct ConventionDecision {
     /// The reading chosen (its configuration name).
     pub reading: &'static str,
     /// Receive time (TimestampIts ms) it was decided.
@@ -121,7 +121,7 @@ pub struct Decision {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SenderReport {
     /// The sign of its measurement times, once decided from its data (`auto`).
-    pub measurement_time: Option<Decision>,
+    pub measurement_time: Option<ConventionDecision>,
     /// Whether it is suspect now.
     pub suspect: bool,
     /// Receive time (TimestampIts ms) it last became suspect, if ever.
@@ -143,7 +143,7 @@ struct Health {
     suspect_since_ms: Option<f64>,
     times_suspected: u64,
     warned_ms: Option<f64>,
-    measurement_time: Option<(MeasurementTimeSign, Decision)>,
+    measurement_time: Option<(MeasurementTimeSign, ConventionDecision)>,
     /// Receive time of its latest evidence or measurement time, ms.
     heard_ms: f64,
 }
@@ -229,7 +229,7 @@ impl Senders {
                 );
                 health.measurement_time = Some((
                     sign,
-                    Decision {
+                    ConventionDecision {
                         reading: sign.name(),
                         decided_its_ms: now_ms,
                         evidence_ms: reported_ms,
