@@ -7,8 +7,10 @@
 #
 # REF is checked out in a temporary git worktree and benched there with `--save-baseline base`;
 # then the same benches run here with `--baseline-lenient base`, so criterion prints the change
-# against REF for every benchmark REF has too. Both runs build into this checkout's target
-# directory (so CARGO_TARGET_DIR is honoured) and so share its criterion/ results. Each tree
+# against REF for every benchmark REF has too. REF builds into a target directory of its own
+# (the two trees' crates have the same names and versions: sharing one directory lets cargo
+# take one tree's build of a crate as fresh for the other); both write their results to this
+# checkout's criterion/ (CRITERION_HOME), so CARGO_TARGET_DIR is honoured. Each tree
 # runs its own bench files: only benchmarks of the same name in both are compared. Name the
 # bench targets (`--bench NAME`): libtest harnesses reject criterion's options. The run ends
 # with a table of mean time now / base for each benchmark measured in both runs.
@@ -41,9 +43,11 @@ trap cleanup EXIT
 git worktree add --detach "$tmp/tree" "$ref"
 # Results written after these marks belong to this run: criterion/ may hold older ones.
 touch "$tmp/base-start"
-(cd "$tmp/tree" && cargo bench "$@" "${separator[@]}" --save-baseline base)
+(cd "$tmp/tree" &&
+    CARGO_TARGET_DIR="$tmp/target" CRITERION_HOME="$CARGO_TARGET_DIR/criterion" \
+        cargo bench "$@" "${separator[@]}" --save-baseline base)
 touch "$tmp/now-start"
-cargo bench "$@" "${separator[@]}" --baseline-lenient base
+CRITERION_HOME="$CARGO_TARGET_DIR/criterion" cargo bench "$@" "${separator[@]}" --baseline-lenient base
 
 python3 - "$CARGO_TARGET_DIR/criterion" "$tmp/base-start" "$tmp/now-start" <<'EOF'
 import json, os, sys
