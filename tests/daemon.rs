@@ -384,3 +384,40 @@ fn bad_datagrams_among_good_ones_never_stop_the_daemon_or_change_its_output() {
     daemon.stop();
     assert_matches_replay(planner_objects(&received), good.len());
 }
+
+/// A sender whose GNSS is 6 m off (the occluded crossing with `position_bias_m` on the SV,
+/// station 1003) shows in the daemon's metrics: `v2xgw status` lists it as the one suspect.
+#[test]
+fn the_daemon_s_status_names_a_suspect_sender() {
+    let text =
+        std::fs::read_to_string(repo("config/scenarios/occluded_crossing.toml")).expect("scenario");
+    let text = text.replacen(
+        "station_id = 1003",
+        "station_id = 1003\nposition_bias_m = [0.0, 6.0]",
+        1,
+    );
+    let simulated = common::truth_check::Simulated::new("daemon-biased", &text);
+    let planner = planner_socket();
+    let planner_addr = planner.local_addr().expect("addr");
+    let _received = listen(planner);
+    let port = free_udp_port();
+    let daemon = Daemon::start(
+        "suspect",
+        &format!("bind = \"127.0.0.1:{port}\""),
+        planner_addr,
+    );
+    let sender = UdpSocket::bind("127.0.0.1:0").expect("sender");
+    let datagrams = capture_datagrams(&simulated.pcap);
+    for (_, d) in &datagrams {
+        sender.send_to(d, ("127.0.0.1", port)).expect("send");
+    }
+    let status = daemon.wait_for(
+        |s| {
+            s["received"] == datagrams.len() as u64
+                && s["suspect_senders"] == serde_json::json!(["1003"])
+        },
+        "the biased sender to be suspect",
+    );
+    assert_eq!(status["once_suspect_senders"], serde_json::json!(["1003"]));
+    daemon.stop();
+}
