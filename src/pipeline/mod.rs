@@ -6,7 +6,10 @@
 //! message to its handler: `cam` (a station's own state), `cpm` (perceived objects), `nav`
 //! (the OBU's fix); `stations` holds what they share (the frame origin, sender frames,
 //! station tracks), `ego` the fixed ego pose. Every datagram ends in an [`accounting::Outcome`]
-//! whose [`reasons`] are typed. Every publish period, [`publish`] fuses the tracks.
+//! whose [`reasons`] are typed. Every publish period, [`publish`] fuses the tracks, and
+//! [`senders`] weighs what the step and the track updates say about each sender (suspects,
+//! and the measurement-time signs decided from the data); `rate_limit` keeps the log of
+//! malformed datagrams readable.
 //!
 //! The pipeline has no clock of its own: every call carries the receive time, so a replay
 //! with capture timestamps gives the same output as the live run that captured them.
