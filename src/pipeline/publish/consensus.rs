@@ -27,13 +27,7 @@ pub fn consensus(sets: &[Zonotope], suspect: &[bool]) -> Result<Consensus, Strin
     }
     let mut candidates = Vec::new();
     for i in 0..sets.len() {
-        let others: Vec<Zonotope> = sets
-            .iter()
-            .enumerate()
-            .filter(|(j, _)| *j != i)
-            .map(|(_, z)| z.clone())
-            .collect();
-        if all_intersect(&others).map_err(|e| e.to_string())? {
+        if all_intersect(&without(sets, i)).map_err(|e| e.to_string())? {
             candidates.push(i);
         }
     }
@@ -44,6 +38,13 @@ pub fn consensus(sets: &[Zonotope], suspect: &[bool]) -> Result<Consensus, Strin
             None => Consensus::Hull,
         },
     })
+}
+
+/// Every one of `sets` but the `i`-th.
+pub fn without(sets: &[Zonotope], i: usize) -> Vec<Zonotope> {
+    let mut rest = sets.to_vec();
+    rest.remove(i);
+    rest
 }
 
 /// The smallest box containing every one of `sets`.

@@ -17,7 +17,7 @@ use v2xgw_frames::EgoPose;
 use super::classes::class_of_station;
 use super::senders::{Evidence, Senders, SuspectPolicy};
 use super::tracks::{station_key, TrackEntry, TrackTable};
-use consensus::{box_hull, consensus, Consensus};
+use consensus::{box_hull, consensus, without, Consensus};
 pub use ego::EgoPrediction;
 use ego::{ego_set, ego_zonotope};
 use records::{area_record, set_record};
@@ -142,13 +142,7 @@ pub fn fuse_tracks(
                 (fusion.set, single)
             }
             Consensus::Without(m) => {
-                let agreeing: Vec<Zonotope> = sets
-                    .iter()
-                    .enumerate()
-                    .filter(|(j, _)| *j != m)
-                    .map(|(_, z)| z.clone())
-                    .collect();
-                let fusion = fuse(&agreeing, &options).map_err(|e| e.to_string())?;
+                let fusion = fuse(&without(&sets, m), &options).map_err(|e| e.to_string())?;
                 (fusion.set, matches!(fusion.from, FusedFrom::Input(_)))
             }
             Consensus::Hull => (box_hull(&sets)?, false),
