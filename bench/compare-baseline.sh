@@ -43,11 +43,12 @@ trap cleanup EXIT
 git worktree add --detach "$tmp/tree" "$ref"
 # Results written after these marks belong to this run: criterion/ may hold older ones.
 touch "$tmp/base-start"
+criterion_home="$CARGO_TARGET_DIR/criterion"
 (cd "$tmp/tree" &&
-    CARGO_TARGET_DIR="$tmp/target" CRITERION_HOME="$CARGO_TARGET_DIR/criterion" \
+    CARGO_TARGET_DIR="$tmp/target" CRITERION_HOME="$criterion_home" \
         cargo bench "$@" "${separator[@]}" --save-baseline base)
 touch "$tmp/now-start"
-CRITERION_HOME="$CARGO_TARGET_DIR/criterion" cargo bench "$@" "${separator[@]}" --baseline-lenient base
+CRITERION_HOME="$criterion_home" cargo bench "$@" "${separator[@]}" --baseline-lenient base
 
 python3 - "$CARGO_TARGET_DIR/criterion" "$tmp/base-start" "$tmp/now-start" <<'EOF'
 import json, os, sys
