@@ -200,6 +200,11 @@ pub fn all_intersect(sets: &[Zonotope]) -> Result<bool> {
                 column += gi.ncols();
                 d.rows_mut(row, n).copy_from(&(z.center() - first.center()));
             }
+            // A certificate first: the least-norm solution within the unit box is a common
+            // point; the LP only when it is not.
+            if least_norm(&g, &d).is_some_and(|beta| beta.amax() <= 1.0) {
+                return Ok(true);
+            }
             let (bounds, _) = scale_bounds(&g, &d, Some(1.0 + MARGIN_TOLERANCE))?;
             Ok(bounds.lower <= 1.0 + MARGIN_TOLERANCE)
         }
@@ -212,6 +217,14 @@ pub fn intersection_margin(a: &Zonotope, b: &Zonotope) -> Result<f64> {
     check_dim("intersection_margin", a.dim(), b.dim())?;
     let d = b.center() - a.center();
     min_scale(&hcat(a.generators(), &(-b.generators())), &d)
+}
+
+/// The least-norm solution b = G^T (G G^T)^-1 d of G b = d, or `None` when G G^T is singular
+/// or the residual is not tiny (the solve is exact only up to rounding).
+fn least_norm(g: &DMatrix<f64>, d: &DVector<f64>) -> Option<DVector<f64>> {
+    let chol = (g * g.transpose()).cholesky()?;
+    let beta = g.transpose() * chol.solve(d);
+    ((g * &beta - d).norm() <= RESIDUAL_TOLERANCE * (1.0 + d.norm())).then_some(beta)
 }
 
 /// Outcome of the centre-direction and least-norm pre-checks.
@@ -238,15 +251,9 @@ fn precheck_general(a: &Zonotope, b: &Zonotope, limit: f64) -> Precheck {
         return Precheck::Separated(dir_bound);
     }
     let g = hcat(ga, &(-gb));
-    let Some(chol) = (&g * g.transpose()).cholesky() else {
+    let Some(beta) = least_norm(&g, &d) else {
         return Precheck::Open;
     };
-    let z = chol.solve(&d);
-    let beta = g.transpose() * z;
-    // The solve is exact only up to rounding: reject when the residual is not tiny.
-    if (&g * &beta - &d).norm() > RESIDUAL_TOLERANCE * (1.0 + d.norm()) {
-        return Precheck::Open;
-    }
     match beta.amax() {
         t if t <= 1.0 => Precheck::Reached(t),
         _ => Precheck::Open,
