@@ -1,7 +1,7 @@
 //! A CPM (v1 or v2): each perceived object updates the track (sender, object id).
 
 use v2xgw_estimator::TrackKey;
-use v2xgw_frames::{measure_object, SenderFrame, StationPose, TimeSignReading};
+use v2xgw_frames::{measure_object, SenderFrame, SenderReading, StationPose, TimeSignReading};
 use v2xgw_its::{MessageView, ObjectView, StationType};
 
 use super::accounting::Outcome;
@@ -32,8 +32,21 @@ impl Pipeline {
                 return Outcome::Dropped(reason);
             }
         };
+        // How this sender is read: resolved once per message, not per object.
+        let reading = self
+            .settings
+            .conventions
+            .for_sender(view.station_id, sender.pose.station_type);
         for object in &view.objects {
-            match self.track_object(view.station_id, &sender, object, generated_ms, now_ms) {
+            let tracked = self.track_object(
+                view.station_id,
+                &sender,
+                &reading,
+                object,
+                generated_ms,
+                now_ms,
+            );
+            match tracked {
                 Ok(()) => self.accounting.objects_tracked += 1,
                 Err(reason) => self.accounting.drop_object(reason),
             }
@@ -60,15 +73,12 @@ impl Pipeline {
         &mut self,
         station_id: u32,
         sender: &SenderFrame,
+        reading: &SenderReading,
         object: &ObjectView,
         generated_ms: f64,
         now_ms: f64,
     ) -> Result<(), DropReason> {
         let id = object.object_id.ok_or(DropReason::NoObjectId)?;
-        let reading = self
-            .settings
-            .conventions
-            .for_sender(station_id, sender.pose.station_type);
         let mut conventions = reading.conventions;
         if reading.measurement_time == TimeSignReading::Auto {
             conventions.measurement_time =
