@@ -8,7 +8,7 @@ use v2xgw_codec::link::Framing;
 use v2xgw_frames::{ConventionOverrides, StationBounds};
 
 use super::spec;
-use crate::pipeline::senders::{SuspectPolicy, SuspectSettings};
+use crate::pipeline::senders::SuspectSettings;
 
 /// The whole configuration file.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -34,7 +34,7 @@ pub struct Config {
     pub tracking: Tracking,
     /// `[suspects]`: when a sender is suspect and what follows (optional: the defaults).
     #[serde(default)]
-    pub suspects: Suspects,
+    pub suspects: SuspectSettings,
     /// `[outputs]`: where fused objects go.
     pub outputs: Outputs,
     /// `[metrics]`: the Prometheus endpoint.
@@ -166,53 +166,6 @@ pub struct Tracking {
     pub stale_after_ms: u64,
     /// Messages generated further than this in the future are dropped, ms (0..=10000).
     pub future_tolerance_ms: u64,
-}
-
-/// `[suspects]`: when a sender is suspect, and what is done with its tracks. Every key is
-/// optional.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Suspects {
-    /// The window the shares are taken over, s (> 0, <= 60).
-    pub window_s: f64,
-    /// Largest share of a sender's strips rejected as inconsistent (0..=1).
-    pub max_rejected_share: f64,
-    /// Largest share of its object-steps in conflict with another source (0..=1).
-    pub max_conflict_share: f64,
-    /// Least evidence in the window for a share to count (1..=10000).
-    pub min_evidence: u64,
-    /// How near another source's road user must be for a conflict, m (>= 0, <= 100).
-    pub near_m: f64,
-    /// What is done with a suspect sender's tracks.
-    pub policy: SuspectPolicy,
-}
-
-impl Default for Suspects {
-    fn default() -> Self {
-        let s = SuspectSettings::default();
-        Self {
-            window_s: s.window_ms / 1000.0,
-            max_rejected_share: s.max_rejected_share,
-            max_conflict_share: s.max_conflict_share,
-            min_evidence: s.min_evidence,
-            near_m: s.near_m,
-            policy: s.policy,
-        }
-    }
-}
-
-impl Suspects {
-    /// The pipeline's form.
-    pub fn settings(&self) -> SuspectSettings {
-        SuspectSettings {
-            window_ms: self.window_s * 1000.0,
-            max_rejected_share: self.max_rejected_share,
-            max_conflict_share: self.max_conflict_share,
-            min_evidence: self.min_evidence,
-            near_m: self.near_m,
-            policy: self.policy,
-        }
-    }
 }
 
 /// `[outputs]`: where fused objects go.

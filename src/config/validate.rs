@@ -6,10 +6,10 @@ use std::net::{IpAddr, SocketAddr};
 
 use v2xgw_frames::{ConventionOverrides, StationBounds, StationType};
 
+use crate::pipeline::senders::SuspectSettings;
+
 use super::locate::KeyPath;
-use super::schema::{
-    ClassBounds, Config, Ego, Input, Origin, Outputs, PoseSource, Suspects, Tracking,
-};
+use super::schema::{ClassBounds, Config, Ego, Input, Origin, Outputs, PoseSource, Tracking};
 use super::spec;
 
 /// One value problem, by key path; [`super::load`] adds the line and column.
@@ -464,7 +464,7 @@ fn tracking(c: &mut Checker, path: &KeyPath, tracking: &Tracking) {
     );
 }
 
-fn suspects(c: &mut Checker, path: &KeyPath, suspects: &Suspects) {
+fn suspects(c: &mut Checker, path: &KeyPath, suspects: &SuspectSettings) {
     c.number(path.key("window_s"), suspects.window_s);
     c.number(path.key("max_rejected_share"), suspects.max_rejected_share);
     c.number(path.key("max_conflict_share"), suspects.max_conflict_share);

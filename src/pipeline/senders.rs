@@ -37,11 +37,13 @@ v2xgw_its::named_enum! {
     }
 }
 
-/// When a sender is suspect, and what follows.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// When a sender is suspect, and what follows: the `[suspects]` table of the configuration
+/// (every key optional).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct SuspectSettings {
-    /// The window the shares are taken over, ms of the receive clock.
-    pub window_ms: f64,
+    /// The window the shares are taken over, s of the receive clock (> 0, <= 60).
+    pub window_s: f64,
     /// Largest share of a sender's strips that may be rejected as inconsistent.
     pub max_rejected_share: f64,
     /// Largest share of a sender's contested object-steps (another source's road user near)
@@ -59,7 +61,7 @@ pub struct SuspectSettings {
 impl Default for SuspectSettings {
     fn default() -> Self {
         Self {
-            window_ms: 2000.0,
+            window_s: 2.0,
             max_rejected_share: 0.05,
             max_conflict_share: 0.25,
             min_evidence: 10,
@@ -184,13 +186,21 @@ impl Senders {
         self.settings = settings;
     }
 
-    /// Records evidence about `station_id` at receive time `now_ms`.
-    pub fn record(&mut self, station_id: u32, now_ms: f64, evidence: Evidence) {
+    /// The entry of `station_id`, heard at `now_ms` (made if there is room for it).
+    fn heard(&mut self, station_id: u32, now_ms: f64) -> Option<&mut Health> {
         if self.health.len() >= MAX_SENDERS && !self.health.contains_key(&station_id) {
-            return;
+            return None;
         }
         let health = self.health.entry(station_id).or_default();
         health.heard_ms = health.heard_ms.max(now_ms);
+        Some(health)
+    }
+
+    /// Records evidence about `station_id` at receive time `now_ms`.
+    pub fn record(&mut self, station_id: u32, now_ms: f64, evidence: Evidence) {
+        let Some(health) = self.heard(station_id, now_ms) else {
+            return;
+        };
         health.total.add(&evidence);
         health.window.push_back((now_ms, evidence));
     }
@@ -205,13 +215,11 @@ impl Senders {
         reported_ms: i16,
         now_ms: f64,
     ) -> MeasurementTimeSign {
-        let room = self.health.len() < MAX_SENDERS || self.health.contains_key(&station_id);
         let possible = MeasurementTimeSign::of_nonzero(reported_ms);
-        let Some(health) = room.then(|| self.health.entry(station_id).or_default()) else {
+        let Some(health) = self.heard(station_id, now_ms) else {
             // Beyond the table: decided per object, which the sign itself settles.
             return possible.unwrap_or_default();
         };
-        health.heard_ms = health.heard_ms.max(now_ms);
         match (&mut health.measurement_time, possible) {
             (Some((sign, decision)), possible) => {
                 if possible.is_some_and(|p| p != *sign) {
@@ -263,7 +271,7 @@ impl Senders {
             while health
                 .window
                 .front()
-                .is_some_and(|(t, _)| *t < now_ms - s.window_ms)
+                .is_some_and(|(t, _)| *t < now_ms - 1000.0 * s.window_s)
             {
                 health.window.pop_front();
             }
@@ -315,7 +323,7 @@ impl Senders {
                     strips = e.strips,
                     conflicts = e.conflicts,
                     contested = e.contested,
-                    window_s = s.window_ms / 1000.0,
+                    window_s = s.window_s,
                     policy = s.policy.name(),
                     "suspect sender: its sets contradict its own tracks or the other sources \
                      (a CPM convention other than the one declared, or a bias beyond its bounds)"

@@ -159,7 +159,7 @@ impl Settings {
             inputs,
             bounds,
             conventions,
-            suspects: config.suspects.settings(),
+            suspects: config.suspects,
             classes,
             unknown_class,
             reduction_order: config.tracking.reduction_order as usize,
