@@ -137,14 +137,20 @@ pub(crate) fn parts(
             // local plane (its bound includes the frame's where the yaw is relative to it).
             // From east, the object's orientation errs by at most the yaw's own bound, which
             // the frame-plus-yaw rotation bound of the offset to the box centre covers.
-            let in_frame = match conventions.yaw {
-                YawConvention::CounterClockwise => reported,
-                YawConvention::Clockwise => -reported,
-                YawConvention::EastCounterClockwise => reported - frame.yaw_rad,
-            };
-            let heading = match conventions.yaw {
-                YawConvention::EastCounterClockwise => sender.heading_in_enu(reported, bound),
-                _ => sender.heading_in_enu(frame.yaw_rad + in_frame, frame.bound_rad + bound),
+            let relative_bound = frame.bound_rad + bound;
+            let (in_frame, heading) = match conventions.yaw {
+                YawConvention::CounterClockwise => (
+                    reported,
+                    sender.heading_in_enu(frame.yaw_rad + reported, relative_bound),
+                ),
+                YawConvention::Clockwise => (
+                    -reported,
+                    sender.heading_in_enu(frame.yaw_rad - reported, relative_bound),
+                ),
+                YawConvention::EastCounterClockwise => (
+                    reported - frame.yaw_rad,
+                    sender.heading_in_enu(reported, bound),
+                ),
             };
             (in_frame, bound, heading)
         }

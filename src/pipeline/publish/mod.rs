@@ -306,50 +306,49 @@ fn conflicts(
             let Ok(station_id) = u32::try_from(source) else {
                 continue;
             };
+            // Its group agreed without it: it contradicts the other sources.
+            let (contested, conflict) = if left_out.contains(&i) {
+                (true, true)
+            } else {
+                let near =
+                    |hull: &IntervalHull| hulls[i].distance_over(hull, &POSITION_COORDS) < near_m;
+                // The near, better-backed road users: set, entry and heading of each.
+                let mut others: Vec<(&Zonotope, &TrackEntry, &HeadingInterval)> = (0..keys.len())
+                    .filter(|&j| {
+                        keys[j].source != source
+                            && backing[j] > own_backing
+                            && step.entries[j].class == step.entries[i].class
+                            && near(&hulls[j])
+                    })
+                    .map(|j| (&estimates[j].set, step.entries[j], &step.headings[j]))
+                    .collect();
+                if let (Some((set, hull)), Some(prediction)) = (&ego, context.ego_track) {
+                    if source != ego_source
+                        && EGO_BACKING > own_backing
+                        && prediction.entry.class == step.entries[i].class
+                        && near(hull)
+                    {
+                        others.push((set, prediction.entry, &prediction.heading));
+                    }
+                }
+                let grouped = group.members.iter().any(|&m| keys[m].source != source);
+                // A track grouped with another source's met it: no conflict to look for.
+                let mut could_be_one = grouped;
+                for (set, entry, heading) in &others {
+                    if could_be_one {
+                        break;
+                    }
+                    could_be_one =
+                        same_road_user_possible(step.entries[i], entry, &step.headings[i], heading)
+                            && intersects(&estimates[i].set, set)
+                                .map_err(|e| e.to_string())?
+                                .intersects;
+                }
+                (!others.is_empty(), !others.is_empty() && !could_be_one)
+            };
             let e = evidence.entry(station_id).or_default();
             e.object_steps += 1;
-            if left_out.contains(&i) {
-                // Its group agreed without it: it contradicts the other sources.
-                e.contested += 1;
-                e.conflicts += 1;
-                continue;
-            }
-            let near =
-                |hull: &IntervalHull| hulls[i].distance_over(hull, &POSITION_COORDS) < near_m;
-            // The near, better-backed road users: set, entry and heading of each.
-            let mut others: Vec<(&Zonotope, &TrackEntry, &HeadingInterval)> = (0..keys.len())
-                .filter(|&j| {
-                    keys[j].source != source
-                        && backing[j] > own_backing
-                        && step.entries[j].class == step.entries[i].class
-                        && near(&hulls[j])
-                })
-                .map(|j| (&estimates[j].set, step.entries[j], &step.headings[j]))
-                .collect();
-            if let (Some((set, hull)), Some(prediction)) = (&ego, context.ego_track) {
-                if source != ego_source
-                    && EGO_BACKING > own_backing
-                    && prediction.entry.class == step.entries[i].class
-                    && near(hull)
-                {
-                    others.push((set, prediction.entry, &prediction.heading));
-                }
-            }
-            let grouped = group.members.iter().any(|&m| keys[m].source != source);
-            let mut conflict = !others.is_empty() && !grouped;
-            for (set, entry, heading) in &others {
-                if !conflict {
-                    break;
-                }
-                let could_be =
-                    same_road_user_possible(step.entries[i], entry, &step.headings[i], heading)
-                        && intersects(&estimates[i].set, set)
-                            .map_err(|e| e.to_string())?
-                            .intersects;
-                conflict = !could_be;
-            }
-            let e = evidence.entry(station_id).or_default();
-            e.contested += u64::from(!others.is_empty());
+            e.contested += u64::from(contested);
             e.conflicts += u64::from(conflict);
         }
     }
