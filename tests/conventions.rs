@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::truth_check::Simulated;
+use common::truth_check::{Checked, Simulated};
 use v2xgw_codec::MessageType;
 
 const SCENARIO: &str = "config/scenarios/occluded_crossing.toml";
@@ -66,6 +66,11 @@ fn config_declaring_for_sv(declared: &str) -> String {
     format!("{text}\n[cpm_conventions.1003]\n{declared}\n")
 }
 
+/// Every CPM reading the TR's, as TOML keys.
+const LITERAL: &str = "velocity = \"relative\"\ndimensions = \"width_length\"\n\
+                       measurement_time = \"measured_minus_generated\"\n\
+                       yaw = \"counter_clockwise\"\nreference_point = \"trust\"";
+
 /// The SV's station id.
 const SV: u32 = 1003;
 
@@ -79,43 +84,94 @@ enum Detected {
     NotYet,
 }
 
-/// Simulates `scenario`, then replays it with `declared` for the SV (it must be sound, the SV
-/// not suspect) and with nothing declared (literal readings), which must show as `detected`
-/// says. Returns the literal reading's misses and duplicates.
-fn declared_is_sound_and_literal_fails(
-    name: &str,
-    scenario: &str,
-    declared: &str,
+/// One field the SV writes other than literally, and what `auto` must make of it.
+struct Written<'a> {
+    /// The test's name.
+    name: &'a str,
+    /// The field's configuration key.
+    field: &'a str,
+    /// The reading the SV follows.
+    reading: &'a str,
+    /// A reading it does not (declared, it must show as `detected` says).
+    wrong: &'a str,
+    /// How the wrong reading shows.
     detected: Detected,
-) -> usize {
+    /// Whether `auto` must decide the field (the reference point is measured as `unknown`
+    /// while both policies stand, so it need not).
+    decides: bool,
+}
+
+/// Simulates `scenario`, whose SV writes as `written` says, then replays it three ways:
+/// - with the SV's reading declared: sound, the SV never suspect;
+/// - with nothing declared (`auto`): sound at every step, before the decision (the sets
+///   cover every reading left) and after it; the right reading decided within 2 s of the
+///   SV's first CPM, in one log line;
+/// - with the wrong reading declared: as `written.detected` says.
+///
+/// Returns the wrong reading's misses and duplicates.
+fn declared_auto_and_wrong(scenario: &str, written: &Written) -> usize {
+    let Written {
+        name,
+        field,
+        reading,
+        wrong,
+        ..
+    } = *written;
     let simulated = Simulated::new(&format!("conventions-{name}"), scenario);
-    let config = simulated.config("declared.toml", &config_declaring_for_sv(declared));
+    let first_cpm_ms = simulated.first_message_ms(SV, MessageType::CpmV1);
+
+    let config = simulated.config(
+        "declared.toml",
+        &config_declaring_for_sv(&format!("{field} = \"{reading}\"")),
+    );
     let declared = simulated.check(&config);
     declared.assert_sound();
     assert_eq!(
         declared.suspect_since_ms(SV),
         None,
-        "the SV read right is suspect"
+        "{name}: the SV read right is suspect"
     );
-    let literal = simulated.check(CONFIG);
-    let first_cpm_ms = simulated.first_message_ms(SV, MessageType::CpmV1);
-    let suspect_after_ms = literal.suspect_since_ms(SV).map(|t| t - first_cpm_ms);
+
+    let auto = simulated.check(CONFIG);
+    auto.assert_sound();
+    assert_eq!(
+        auto.suspect_since_ms(SV),
+        None,
+        "{name}: the SV under auto is suspect"
+    );
+    let readings = &auto.summary["senders"][SV.to_string()]["readings"];
+    if !written.decides {
+        println!("{name}: auto left {field} at {}", readings["fields"][field]);
+        assert!(
+            readings["pending"].as_array().is_some_and(|p| p.is_empty()),
+            "{name}: {readings}"
+        );
+    } else {
+        auto_decided(&simulated, &auto, written);
+    }
+
+    let config = simulated.config(
+        "wrong.toml",
+        &config_declaring_for_sv(&format!("{field} = \"{wrong}\"")),
+    );
+    let misread = simulated.check(&config);
+    let suspect_after_ms = misread.suspect_since_ms(SV).map(|t| t - first_cpm_ms);
     println!(
-        "{name}: read literally, {} misses ({} of sets without the SV) and {} duplicates in {} \
-         objects; the SV suspect after {suspect_after_ms:?} ms; evidence {}",
-        literal.misses.len(),
-        literal.misses_without(SV).len(),
-        literal.duplicates.len(),
-        literal.checked,
-        literal.summary["senders"][SV.to_string()]["total"]
+        "{name}: declared {wrong}, {} misses ({} of sets without the SV) and {} duplicates in \
+         {} objects; the SV suspect after {suspect_after_ms:?} ms; evidence {}",
+        misread.misses.len(),
+        misread.misses_without(SV).len(),
+        misread.duplicates.len(),
+        misread.checked,
+        misread.summary["senders"][SV.to_string()]["total"]
     );
-    if detected == Detected::Suspect {
+    if written.detected == Detected::Suspect {
         let after_ms = suspect_after_ms.unwrap_or_else(|| panic!("{name}: never suspect"));
         assert!(
             after_ms <= 2000.0,
             "{name}: suspect only after {after_ms} ms"
         );
-        let without = literal.misses_without(SV);
+        let without = misread.misses_without(SV);
         assert!(
             without.is_empty(),
             "{name}: {} misses of sets without the SV, the first: {:?}",
@@ -128,16 +184,68 @@ fn declared_is_sound_and_literal_fails(
             "{name}: now detected: update the test"
         );
     }
-    literal.failures()
+    misread.failures()
+}
+
+/// Asserts that `auto` decided `written.field` right, within 2 s of the SV's first CPM, in
+/// one log line.
+fn auto_decided(simulated: &Simulated, auto: &Checked, written: &Written) {
+    let Written {
+        name,
+        field,
+        reading,
+        ..
+    } = *written;
+    let readings = &auto.summary["senders"][SV.to_string()]["readings"];
+    assert_eq!(
+        readings["fields"][field]["remaining"],
+        serde_json::json!([reading]),
+        "{name}: {readings}"
+    );
+    let after_ms = readings["decided_its_ms"][field]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{name}: {field} not decided: {readings}"))
+        - simulated.first_message_ms(SV, MessageType::CpmV1);
+    println!("{name}: auto decided {field} = {reading} {after_ms} ms after the SV's first CPM");
+    assert!(after_ms <= 2000.0, "{name}: decided after {after_ms} ms");
+    let logged: Vec<&str> = auto
+        .log_lines("CPM convention decided")
+        .into_iter()
+        .filter(|l| l.contains("station_id=1003") && l.contains(&format!("field=\"{field}\"")))
+        .collect();
+    assert_eq!(logged.len(), 1, "{name}: one line per decision: {logged:?}");
+    assert!(logged[0].contains(reading), "{}", logged[0]);
+}
+
+/// The scenario with the SV writing `writes` and seeing the approaching truck too: with the
+/// SV heading south, ground velocities in its axes and in east/north ones differ only by
+/// their sign, which a static scene never shows (nor needs: its sets are the same).
+fn sv_seeing_the_truck(writes: &str) -> String {
+    scenario_with_sv(
+        writes,
+        &[
+            (
+                "perceives = [\"pedestrian\", \"pv\"]",
+                "perceives = [\"pedestrian\", \"pv\", \"ev\"]",
+            ),
+            // From the start: the two are 97 m apart.
+            ("sensor_range_m = 60.0", "sensor_range_m = 120.0"),
+        ],
+    )
 }
 
 #[test]
-fn ground_velocity_in_east_north_axes_declared() {
-    let failures = declared_is_sound_and_literal_fails(
-        "ground-east-north",
-        &scenario_with_sv_writing("velocity = \"ground_east_north\""),
-        "velocity = \"ground_east_north\"",
-        Detected::Suspect,
+fn ground_velocity_in_east_north_axes() {
+    let failures = declared_auto_and_wrong(
+        &sv_seeing_the_truck("velocity = \"ground_east_north\""),
+        &Written {
+            name: "ground-east-north",
+            field: "velocity",
+            reading: "ground_east_north",
+            wrong: "relative",
+            detected: Detected::Suspect,
+            decides: true,
+        },
     );
     assert!(
         failures > 0,
@@ -146,12 +254,17 @@ fn ground_velocity_in_east_north_axes_declared() {
 }
 
 #[test]
-fn ground_velocity_in_body_axes_declared() {
-    let failures = declared_is_sound_and_literal_fails(
-        "ground-body",
-        &scenario_with_sv_writing("velocity = \"ground_body\""),
-        "velocity = \"ground_body\"",
-        Detected::Suspect,
+fn ground_velocity_in_body_axes() {
+    let failures = declared_auto_and_wrong(
+        &sv_seeing_the_truck("velocity = \"ground_body\""),
+        &Written {
+            name: "ground-body",
+            field: "velocity",
+            reading: "ground_body",
+            wrong: "relative",
+            detected: Detected::Suspect,
+            decides: true,
+        },
     );
     assert!(
         failures > 0,
@@ -160,12 +273,36 @@ fn ground_velocity_in_body_axes_declared() {
 }
 
 #[test]
-fn length_first_dimensions_declared() {
-    let failures = declared_is_sound_and_literal_fails(
-        "length-width",
+fn relative_velocity() {
+    let failures = declared_auto_and_wrong(
+        &scenario_with_sv_writing("velocity = \"relative\""),
+        &Written {
+            name: "relative",
+            field: "velocity",
+            reading: "relative",
+            wrong: "ground_body",
+            detected: Detected::Suspect,
+            decides: true,
+        },
+    );
+    assert!(
+        failures > 0,
+        "reading the SV's relative velocities as ground velocities missed nothing"
+    );
+}
+
+#[test]
+fn length_first_dimensions() {
+    let failures = declared_auto_and_wrong(
         &scenario_with_sv_writing("dimensions = \"length_width\""),
-        "dimensions = \"length_width\"",
-        Detected::Suspect,
+        &Written {
+            name: "length-width",
+            field: "dimensions",
+            reading: "length_width",
+            wrong: "width_length",
+            detected: Detected::Suspect,
+            decides: true,
+        },
     );
     assert!(
         failures > 0,
@@ -235,18 +372,24 @@ fn the_measurement_time_sign_is_decided_from_the_first_nonzero_time_unless_decla
     }
 }
 
+/// The scenario with the SV writing `writes` and driving south-east: seen from a southbound
+/// car, the scene's boxes lie at 0 or 180 deg, where clockwise and counter-clockwise agree.
+fn sv_driving_south_east(writes: &str) -> String {
+    scenario_with_sv(writes, &[("heading_deg = 180.0", "heading_deg = 135.0")])
+}
+
 #[test]
-fn clockwise_yaw_declared() {
-    let failures = declared_is_sound_and_literal_fails(
-        "yaw-clockwise",
-        // Seen from a southbound car, the scene's boxes lie at 0 or 180 deg, where clockwise
-        // and counter-clockwise agree: here the SV drives south-east.
-        &scenario_with_sv(
-            "yaw = \"clockwise\"",
-            &[("heading_deg = 180.0", "heading_deg = 135.0")],
-        ),
-        "yaw = \"clockwise\"",
-        Detected::Suspect,
+fn clockwise_yaw() {
+    let failures = declared_auto_and_wrong(
+        &sv_driving_south_east("yaw = \"clockwise\""),
+        &Written {
+            name: "yaw-clockwise",
+            field: "yaw",
+            reading: "clockwise",
+            wrong: "counter_clockwise",
+            detected: Detected::Suspect,
+            decides: true,
+        },
     );
     assert!(
         failures > 0,
@@ -255,12 +398,17 @@ fn clockwise_yaw_declared() {
 }
 
 #[test]
-fn absolute_map_yaw_declared() {
-    let failures = declared_is_sound_and_literal_fails(
-        "yaw-east",
+fn absolute_map_yaw() {
+    let failures = declared_auto_and_wrong(
         &scenario_with_sv_writing("yaw = \"east_counter_clockwise\""),
-        "yaw = \"east_counter_clockwise\"",
-        Detected::Suspect,
+        &Written {
+            name: "yaw-east",
+            field: "yaw",
+            reading: "east_counter_clockwise",
+            wrong: "counter_clockwise",
+            detected: Detected::Suspect,
+            decides: true,
+        },
     );
     assert!(
         failures > 0,
@@ -269,15 +417,20 @@ fn absolute_map_yaw_declared() {
 }
 
 #[test]
-fn front_points_labelled_mid_read_as_unknown_points() {
-    // Not yet detected: the SV's set of the parked car, 2.25 m ahead of it, still meets the
-    // others' sets with sizes and headings that meet; fused with them it cuts the truth off
-    // (the group consistency of issue 11's next slice).
-    let failures = declared_is_sound_and_literal_fails(
-        "front-as-mid",
+fn front_points_labelled_mid() {
+    // Not detected when declared `trust`: the SV's set of the parked car, 2.25 m ahead of
+    // it, still meets the others' sets with sizes and headings that meet; fused with them it
+    // cuts the truth off.
+    let failures = declared_auto_and_wrong(
         &scenario_with_sv_writing("reference_point = \"front_as_mid\""),
-        "reference_point = \"unknown\"",
-        Detected::NotYet,
+        &Written {
+            name: "front-as-mid",
+            field: "reference_point",
+            reading: "unknown",
+            wrong: "trust",
+            detected: Detected::NotYet,
+            decides: false,
+        },
     );
     assert!(
         failures > 0,
@@ -308,7 +461,10 @@ fn an_artery_like_sender_declared_by_its_station_type_and_overridden_by_id() {
     );
     let config = simulated.config("artery.toml", &declared);
     simulated.check(&config).assert_sound();
-    assert!(simulated.check(CONFIG).failures() > 0);
+    // Undeclared, `auto` reads it soundly too; declared literal, it misses.
+    simulated.check(CONFIG).assert_sound();
+    let literal = simulated.config("literal.toml", &config_declaring_for_sv(LITERAL));
+    assert!(simulated.check(&literal).failures() > 0);
 }
 
 /// Real data: the 562 CPM v2 of ms-van3t's sample trace (`../shared/real-data/`). Its 686
@@ -364,20 +520,27 @@ fn a_sender_biased_beyond_its_bounds_is_suspect_and_the_others_stay_sound() {
         &text[sv + "station_id = 1003".len()..]
     );
     let simulated = Simulated::new("conventions-biased", &text);
-    let checked = simulated.check(CONFIG);
+    // Every sender's reference points trusted: `unknown` ones (the `auto` default) would
+    // widen the SV's object sets by their boxes' half-diagonals, which hides 2.5 m of the
+    // 6 m bias.
+    let text = std::fs::read_to_string(common::repo(CONFIG)).expect("config");
+    let trusted = simulated.config(
+        "trusted.toml",
+        &format!("{text}\n[cpm_conventions.default]\nreference_point = \"trust\"\n"),
+    );
+    let checked = simulated.check(&trusted);
     let first_ms = simulated.first_message_ms(SV, MessageType::Cam);
-    let after_ms = checked
-        .suspect_since_ms(SV)
-        .expect("the biased SV is suspect")
-        - first_ms;
+    let after_ms = checked.suspect_since_ms(SV).map(|t| t - first_ms);
     let without = checked.misses_without(SV);
     println!(
-        "biased SV: suspect {after_ms} ms after its first CAM; {} misses, {} of sets without it; \
-         evidence {}",
+        "biased SV: suspect {after_ms:?} ms after its first CAM; {} misses, {} of sets without \
+         it; evidence {}; readings {}",
         checked.misses.len(),
         without.len(),
-        checked.summary["senders"][SV.to_string()]["total"]
+        checked.summary["senders"][SV.to_string()]["total"],
+        checked.summary["senders"][SV.to_string()]["readings"]
     );
+    let after_ms = after_ms.expect("the biased SV is suspect");
     assert!(after_ms <= 2000.0, "suspect only after {after_ms} ms");
     assert!(without.is_empty(), "{:?}", &without[..without.len().min(3)]);
     // One WARN line in the 10 s run (repeated at most every 10 s), naming the SV.

@@ -61,6 +61,11 @@ impl Daemon {
     /// Starts `v2xgw run` with the example config, its input bound as `input` (a TOML
     /// fragment replacing the `bind = ...` line), publishing to `planner`.
     fn start(name: &str, input: &str, planner: SocketAddr) -> Daemon {
+        Self::start_with(name, input, planner, "")
+    }
+
+    /// [`Daemon::start`] with `tables` (TOML) appended to the configuration.
+    fn start_with(name: &str, input: &str, planner: SocketAddr, tables: &str) -> Daemon {
         let dir = std::env::temp_dir().join(format!("v2xgw-daemon-{name}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("temp dir");
         let metrics = format!("127.0.0.1:{}", free_tcp_port());
@@ -75,7 +80,8 @@ impl Daemon {
                 "planner = \"127.0.0.1:7950\"",
                 &format!("planner = \"{planner}\""),
             )
-            .replace("level = \"info\"", "level = \"warn\"");
+            .replace("level = \"info\"", "level = \"warn\"")
+            + tables;
         let config = dir.join("v2xgw.toml");
         std::fs::write(&config, text).expect("write config");
         let child = Command::new(env!("CARGO_BIN_EXE_v2xgw"))
@@ -401,10 +407,13 @@ fn the_daemon_s_status_names_a_suspect_sender() {
     let planner_addr = planner.local_addr().expect("addr");
     let _received = listen(planner);
     let port = free_udp_port();
-    let daemon = Daemon::start(
+    // Reference points trusted, as in tests/conventions.rs's biased sender: `unknown` ones
+    // hide part of the bias.
+    let daemon = Daemon::start_with(
         "suspect",
         &format!("bind = \"127.0.0.1:{port}\""),
         planner_addr,
+        "\n[cpm_conventions.default]\nreference_point = \"trust\"\n",
     );
     let sender = UdpSocket::bind("127.0.0.1:0").expect("sender");
     let datagrams = capture_datagrams(&simulated.pcap);

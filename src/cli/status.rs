@@ -13,7 +13,7 @@ use serde_json::json;
 
 use v2xgw::daemon::metrics::{
     DECODED, DROPPED, KERNEL_DROPS, PUBLISHED, RECEIVED, REJECTED, SENDER_MEASUREMENT_TIME,
-    SENDER_SUSPECT, TRACKS,
+    SENDER_READING, SENDER_SUSPECT, TRACKS,
 };
 
 /// Arguments of `v2xgw status`.
@@ -85,6 +85,8 @@ struct Status {
     suspects: BTreeMap<String, bool>,
     /// Per sender: its measurement-time sign decided from its data.
     measurement_time: BTreeMap<String, String>,
+    /// Per CPM v1 sender and field: the readings still applied.
+    readings: BTreeMap<String, BTreeMap<String, Vec<String>>>,
 }
 
 impl Status {
@@ -101,19 +103,31 @@ impl Status {
             };
             let (name, labels) = series.split_once('{').unwrap_or((series, ""));
             let label = label_value(labels);
+            let named = |key: &str| {
+                labels
+                    .find(&format!("{key}=\""))
+                    .map_or_else(String::new, |at| label_value(&labels[at..]))
+            };
             let map = match name {
                 SENDER_SUSPECT => {
                     status.suspects.insert(label, value == 1);
                     continue;
                 }
                 SENDER_MEASUREMENT_TIME => {
-                    let named = |key: &str| {
-                        labels
-                            .find(&format!("{key}=\""))
-                            .map_or_else(String::new, |at| label_value(&labels[at..]))
-                    };
                     let (station, reading) = (named("station_id"), named("reading"));
                     status.measurement_time.insert(station, reading);
+                    continue;
+                }
+                SENDER_READING => {
+                    let remaining = status
+                        .readings
+                        .entry(named("station_id"))
+                        .or_default()
+                        .entry(named("field"))
+                        .or_default();
+                    if value == 1 {
+                        remaining.push(named("reading"));
+                    }
                     continue;
                 }
                 RECEIVED => &mut status.received,
@@ -165,6 +179,7 @@ impl Status {
                 .collect::<Vec<_>>(),
             "once_suspect_senders": self.suspects.keys().collect::<Vec<_>>(),
             "measurement_time_by_sender": self.measurement_time,
+            "readings_by_sender": self.readings,
         })
     }
 }
@@ -213,8 +228,16 @@ mod tests {
     fn reads_the_senders_suspects_and_decisions() {
         let text = "v2xgw_sender_suspect{station_id=\"1003\"} 1\n\
             v2xgw_sender_suspect{station_id=\"7\"} 0\n\
-            v2xgw_sender_measurement_time{reading=\"generated_minus_measured\",station_id=\"100\"} 1\n";
+            v2xgw_sender_measurement_time{reading=\"generated_minus_measured\",station_id=\"100\"} 1\n\
+            v2xgw_sender_reading{field=\"velocity\",reading=\"relative\",station_id=\"100\"} 0\n\
+            v2xgw_sender_reading{field=\"velocity\",reading=\"ground_body\",station_id=\"100\"} 1\n\
+            v2xgw_sender_reading{field=\"yaw\",reading=\"clockwise\",station_id=\"100\"} 1\n\
+            v2xgw_sender_reading{field=\"yaw\",reading=\"counter_clockwise\",station_id=\"100\"} 1\n";
         let json = Status::parse(text).to_json();
+        assert_eq!(
+            json["readings_by_sender"],
+            json!({"100": {"velocity": ["ground_body"], "yaw": ["clockwise", "counter_clockwise"]}})
+        );
         assert_eq!(json["suspect_senders"], json!(["1003"]));
         assert_eq!(json["once_suspect_senders"], json!(["1003", "7"]));
         assert_eq!(

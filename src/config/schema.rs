@@ -25,7 +25,7 @@ pub struct Config {
     pub station_types: BTreeMap<String, StationBounds>,
     /// `[cpm_conventions.<sender>]`: how senders fill the CPM fields that implementations
     /// write differently; `<sender>` is `default`, a station type name or a station id, each
-    /// overriding what it gives over the one before (optional: the literal readings).
+    /// overriding what it gives over the one before (optional: every reading `auto`).
     #[serde(default)]
     pub cpm_conventions: BTreeMap<String, ConventionOverrides>,
     /// `[object_classes.<name>]`: motion bounds (process noise) per road-user class.

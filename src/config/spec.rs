@@ -7,7 +7,8 @@ use std::fmt;
 
 use v2xgw_codec::link::Framing;
 use v2xgw_frames::{
-    DimensionOrder, ReferencePointPolicy, TimeSignReading, VelocityConvention, YawConvention,
+    DimensionOrder, MeasurementTimeSign, Reading, ReferencePointPolicy, VelocityConvention,
+    YawConvention,
 };
 
 use super::locate::{KeyPath, PathSegment};
@@ -158,7 +159,8 @@ impl KeySpec {
     }
 }
 
-/// The names of a list of values (`&[T]`, each with a `const fn name`), as a constant array.
+/// The names of a list of values (`&[T]`, each with a `const fn name`), as a constant array;
+/// with a second argument, that name after them.
 macro_rules! names_of {
     ($values:expr) => {{
         let mut names = [""; $values.len()];
@@ -169,22 +171,35 @@ macro_rules! names_of {
         }
         names
     }};
+    ($values:expr, $last:expr) => {{
+        let mut names = [$last; $values.len() + 1];
+        let mut i = 0;
+        while i < $values.len() {
+            names[i] = $values[i].name();
+            i += 1;
+        }
+        names
+    }};
 }
 
 /// The names of `inputs[].framing`'s values: the codec's framings over UDP.
 pub const FRAMINGS: [&str; Framing::OVER_UDP.len()] = names_of!(Framing::OVER_UDP);
 
+/// `auto` as a reading: decided from the sender's data.
+const AUTO: &str = Reading::<VelocityConvention>::AUTO;
 /// The readings of `cpm_conventions.*.velocity`.
-const VELOCITIES: [&str; VelocityConvention::ALL.len()] = names_of!(VelocityConvention::ALL);
+const VELOCITIES: [&str; VelocityConvention::ALL.len() + 1] =
+    names_of!(VelocityConvention::ALL, AUTO);
 /// The readings of `cpm_conventions.*.dimensions`.
-const DIMENSIONS: [&str; DimensionOrder::ALL.len()] = names_of!(DimensionOrder::ALL);
-/// The readings of `cpm_conventions.*.measurement_time` (and `auto`).
-const MEASUREMENT_TIMES: [&str; TimeSignReading::NAMES.len()] = TimeSignReading::NAMES;
+const DIMENSIONS: [&str; DimensionOrder::ALL.len() + 1] = names_of!(DimensionOrder::ALL, AUTO);
+/// The readings of `cpm_conventions.*.measurement_time`.
+const MEASUREMENT_TIMES: [&str; MeasurementTimeSign::ALL.len() + 1] =
+    names_of!(MeasurementTimeSign::ALL, AUTO);
 /// The readings of `cpm_conventions.*.yaw`.
-const YAWS: [&str; YawConvention::ALL.len()] = names_of!(YawConvention::ALL);
+const YAWS: [&str; YawConvention::ALL.len() + 1] = names_of!(YawConvention::ALL, AUTO);
 /// The policies of `cpm_conventions.*.reference_point`.
-const REFERENCE_POINTS: [&str; ReferencePointPolicy::ALL.len()] =
-    names_of!(ReferencePointPolicy::ALL);
+const REFERENCE_POINTS: [&str; ReferencePointPolicy::ALL.len() + 1] =
+    names_of!(ReferencePointPolicy::ALL, AUTO);
 
 /// The pose sources of `ego.pose_source`, as written in TOML.
 pub const POSE_SOURCES: &[&str] = &["cam", "nav", "fixed"];

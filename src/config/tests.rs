@@ -150,8 +150,9 @@ fn cpm_conventions_name_a_station_type_or_id_and_take_only_their_readings() {
     assert_eq!(errors.len(), 1, "{errors:?}");
     assert!(
         errors[0].contains("key `cpm_conventions.1003.yaw`")
-            && errors[0]
-                .contains("\"counter_clockwise\", \"clockwise\" or \"east_counter_clockwise\""),
+            && errors[0].contains(
+                "\"counter_clockwise\", \"clockwise\", \"east_counter_clockwise\" or \"auto\""
+            ),
         "{}",
         errors[0]
     );

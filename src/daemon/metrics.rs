@@ -35,6 +35,10 @@ pub const SENDER_SUSPECT: &str = "v2xgw_sender_suspect";
 /// 1 for the measurement-time sign (label `reading`) decided for a sender (`station_id`).
 pub const SENDER_MEASUREMENT_TIME: &str = "v2xgw_sender_measurement_time";
 
+/// Per CPM v1 sender (`station_id`), field (`field`) and reading the configuration allows
+/// (`reading`): 1 while the reading is still applied, 0 once the sender's data ruled it out.
+pub const SENDER_READING: &str = "v2xgw_sender_reading";
+
 /// Latency histogram buckets, seconds (10 us .. 1 s).
 const LATENCY_BUCKETS_S: [f64; 11] = [
     1e-5, 2.5e-5, 5e-5, 1e-4, 2.5e-4, 5e-4, 1e-3, 2.5e-3, 1e-2, 1e-1, 1.0,
@@ -101,6 +105,17 @@ pub fn senders(report: &BTreeMap<u32, SenderReport>) {
                 "reading" => decision.reading
             )
             .set(1.0);
+        }
+        for (field, state) in sender.readings.iter().flat_map(|r| &r.fields) {
+            for reading in &state.allowed {
+                gauge!(
+                    SENDER_READING,
+                    "station_id" => station_id.to_string(),
+                    "field" => *field,
+                    "reading" => *reading
+                )
+                .set(f64::from(u8::from(state.remaining.contains(reading))));
+            }
         }
     }
 }

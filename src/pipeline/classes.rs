@@ -11,12 +11,7 @@ pub fn class_of_station(station_type: StationType) -> String {
 /// (`pedestrian`, `cyclist`, `motorcycle`, `animal`, a vehicle's station-type name), or
 /// `unknown`.
 pub fn class_of_object(o: &ObjectView) -> String {
-    let best = o
-        .classification
-        .iter()
-        .enumerate()
-        .max_by_key(|(i, c)| (c.confidence_pct.unwrap_or(0), std::cmp::Reverse(*i)));
-    match best.map(|(_, c)| c.class) {
+    match o.likeliest_class() {
         Some(ClassKind::Person | ClassKind::Group) => "pedestrian".to_owned(),
         Some(ClassKind::Cyclist) => "cyclist".to_owned(),
         Some(ClassKind::Motorcyclist) => "motorcycle".to_owned(),

@@ -1,8 +1,10 @@
 //! A CPM (v1 or v2): each perceived object updates the track (sender, object id).
 
 use v2xgw_estimator::TrackKey;
-use v2xgw_frames::{measure_object, SenderFrame, SenderReading, StationPose, TimeSignReading};
-use v2xgw_its::{MessageView, ObjectView, StationType};
+use v2xgw_frames::{
+    read_object, CpmCandidates, Reading, SenderFrame, SenderReadings, StationPose, StripAxes,
+};
+use v2xgw_its::{MessageView, ObjectFrame, ObjectView, StationType};
 
 use super::accounting::Outcome;
 use super::classes::class_of_object;
@@ -32,16 +34,32 @@ impl Pipeline {
                 return Outcome::Dropped(reason);
             }
         };
-        // How this sender is read: resolved once per message, not per object.
-        let reading = self
+        // How this sender is read: resolved once per message, not per object. Only CPM v1
+        // objects are read in more than one way (the measurement time aside).
+        let readings = self
             .settings
             .conventions
             .for_sender(view.station_id, sender.pose.station_type);
+        let rsu = sender.pose.station_type.is_rsu();
+        let v1 = view
+            .objects
+            .iter()
+            .any(|o| o.frame == ObjectFrame::SenderReferencePoint);
+        let candidates = if v1 {
+            self.senders
+                .candidates(view.station_id, &readings, rsu, now_ms)
+        } else {
+            CpmCandidates::of(&readings, rsu)
+        };
+        let read_as = ReadAs {
+            readings,
+            candidates,
+        };
         for object in &view.objects {
             let tracked = self.track_object(
                 view.station_id,
                 &sender,
-                &reading,
+                &read_as,
                 object,
                 generated_ms,
                 now_ms,
@@ -73,27 +91,33 @@ impl Pipeline {
         &mut self,
         station_id: u32,
         sender: &SenderFrame,
-        reading: &SenderReading,
+        read_as: &ReadAs,
         object: &ObjectView,
         generated_ms: f64,
         now_ms: f64,
     ) -> Result<(), DropReason> {
         let id = object.object_id.ok_or(DropReason::NoObjectId)?;
-        let mut conventions = reading.conventions;
-        if reading.measurement_time == TimeSignReading::Auto {
-            conventions.measurement_time =
+        let time = match read_as.readings.measurement_time {
+            Reading::Declared(sign) => sign,
+            Reading::Auto => {
                 self.senders
-                    .measurement_time(station_id, object.measurement_delta_ms, now_ms);
-        }
-        let observation =
-            measure_object(object, sender, &conventions).map_err(|e| DropReason::of_object(&e))?;
+                    .measurement_time(station_id, object.measurement_delta_ms, now_ms)
+            }
+        };
+        let read = read_object(object, sender, &read_as.candidates, time, StripAxes::Sender)
+            .map_err(|e| DropReason::of_object(&e))?;
         let class = class_of_object(object);
+        let time_s = (generated_ms + read.cover.time_offset_s * 1000.0) / 1000.0;
+        if !read.readings.is_empty() {
+            self.test_readings(station_id, &class, object, &read, time_s, now_ms);
+        }
+        let observation = read.cover;
         let report = Report {
             config: self.settings.track_config(&class),
             class,
             sender_type: sender.pose.station_type,
             observation: &observation,
-            time_s: (generated_ms + observation.time_offset_s * 1000.0) / 1000.0,
+            time_s,
             received_ms: now_ms,
         };
         let key = TrackKey {
@@ -108,4 +132,10 @@ impl Pipeline {
         self.record_update(station_id, id.into(), now_ms, updated);
         Ok(())
     }
+}
+
+/// How one CPM's sender is read: its configured readings and the ones still possible.
+struct ReadAs {
+    readings: SenderReadings,
+    candidates: CpmCandidates,
 }

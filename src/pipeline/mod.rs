@@ -24,6 +24,7 @@ mod ego;
 mod nav;
 pub mod publish;
 mod rate_limit;
+mod readings;
 pub mod reasons;
 pub mod senders;
 pub mod settings;

@@ -13,7 +13,10 @@ use std::collections::{BTreeMap, VecDeque};
 
 use serde::Serialize;
 use tracing::{info, warn};
-use v2xgw_frames::MeasurementTimeSign;
+use v2xgw_frames::trial::{FieldReport, TrialNews};
+use v2xgw_frames::{
+    ConventionTrial, CpmCandidates, CpmConventions, MeasurementTimeSign, SenderReadings,
+};
 
 /// Most senders watched at once (a flood of station ids cannot grow the table beyond it).
 const MAX_SENDERS: usize = 4096;
@@ -119,11 +122,26 @@ pub struct ConventionDecision {
     pub contradicted: u64,
 }
 
+/// The trial of a CPM v1 sender's readings, as the summary and `v2xgw status` show it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReadingsReport {
+    /// Each field's readings left, allowed and failed.
+    pub fields: BTreeMap<&'static str, FieldReport>,
+    /// Receive time (TimestampIts ms) each field decided by the data was decided.
+    pub decided_its_ms: BTreeMap<&'static str, f64>,
+    /// The fields whose sets still cover more than one reading.
+    pub pending: Vec<&'static str>,
+    /// Reports no combination of readings explains (a bias, or bounds too tight).
+    pub unexplained_reports: u64,
+}
+
 /// One sender as the summary and `v2xgw status` show it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SenderReport {
     /// The sign of its measurement times, once decided from its data (`auto`).
     pub measurement_time: Option<ConventionDecision>,
+    /// Its CPM v1 readings, once it sent a CPM v1 object.
+    pub readings: Option<ReadingsReport>,
     /// Whether it is suspect now.
     pub suspect: bool,
     /// Receive time (TimestampIts ms) it last became suspect, if ever.
@@ -146,8 +164,29 @@ struct Health {
     times_suspected: u64,
     warned_ms: Option<f64>,
     measurement_time: Option<(MeasurementTimeSign, ConventionDecision)>,
+    readings: Option<Trial>,
     /// Receive time of its latest evidence or measurement time, ms.
     heard_ms: f64,
+}
+
+/// The trial of a CPM v1 sender's readings under the configuration that set it up.
+#[derive(Debug, Clone)]
+struct Trial {
+    readings: SenderReadings,
+    rsu: bool,
+    trial: ConventionTrial,
+    decided_its_ms: BTreeMap<&'static str, f64>,
+}
+
+impl Trial {
+    fn report(&self) -> ReadingsReport {
+        ReadingsReport {
+            fields: self.trial.report(),
+            decided_its_ms: self.decided_its_ms.clone(),
+            pending: self.trial.candidates().pending(),
+            unexplained_reports: self.trial.unexplained(),
+        }
+    }
 }
 
 impl Health {
@@ -250,6 +289,69 @@ impl Senders {
         }
     }
 
+    /// The readings still possible for CPM v1 sender `station_id`, read as `readings` says,
+    /// heard at `now_ms`; its trial starts (or starts over, the configuration changed) here.
+    pub fn candidates(
+        &mut self,
+        station_id: u32,
+        readings: &SenderReadings,
+        rsu: bool,
+        now_ms: f64,
+    ) -> CpmCandidates {
+        let Some(health) = self.heard(station_id, now_ms) else {
+            // Beyond the table: every reading, untried.
+            return CpmCandidates::of(readings, rsu);
+        };
+        let stale = health
+            .readings
+            .as_ref()
+            .is_none_or(|t| t.readings != *readings || t.rsu != rsu);
+        if stale {
+            health.readings = Some(Trial {
+                readings: *readings,
+                rsu,
+                trial: ConventionTrial::new(readings, rsu),
+                decided_its_ms: BTreeMap::new(),
+            });
+        }
+        health.readings.as_ref().map_or_else(
+            || CpmCandidates::of(readings, rsu),
+            |t| t.trial.candidates(),
+        )
+    }
+
+    /// Counts one report's tests of `station_id`'s readings (see
+    /// [`ConventionTrial::record`]) at `now_ms`, logging each field decided.
+    pub fn record_tests(
+        &mut self,
+        station_id: u32,
+        results: &[(CpmConventions, bool)],
+        now_ms: f64,
+    ) {
+        let Some(trial) = self
+            .health
+            .get_mut(&station_id)
+            .and_then(|h| h.readings.as_mut())
+        else {
+            return;
+        };
+        for news in trial.trial.record(results) {
+            log_news(station_id, &news);
+            if news.reading.is_some() {
+                trial.decided_its_ms.insert(news.field, now_ms);
+            }
+        }
+    }
+
+    /// The fields of `station_id`'s CPM v1 readings still pending (its sets cover more than
+    /// one reading of them).
+    pub fn pending_readings(&self, station_id: u32) -> Vec<&'static str> {
+        self.health
+            .get(&station_id)
+            .and_then(|h| h.readings.as_ref())
+            .map_or_else(Vec::new, |t| t.trial.candidates().pending())
+    }
+
     /// Whether `station_id` is suspect.
     pub fn is_suspect(&self, station_id: u32) -> bool {
         self.health.get(&station_id).is_some_and(|h| h.suspect)
@@ -341,6 +443,7 @@ impl Senders {
                     *id,
                     SenderReport {
                         measurement_time: h.measurement_time.map(|(_, d)| d),
+                        readings: h.readings.as_ref().map(Trial::report),
                         suspect: h.suspect,
                         suspect_since_its_ms: h.suspect_since_ms,
                         times_suspected: h.times_suspected,
@@ -350,6 +453,26 @@ impl Senders {
                 )
             })
             .collect()
+    }
+}
+
+/// Logs a field decided, or found to fit no reading, for `station_id`.
+fn log_news(station_id: u32, news: &TrialNews) {
+    let ruled_out = news.ruled_out.join(",");
+    match news.reading {
+        Some(reading) => info!(
+            station_id,
+            field = news.field,
+            reading,
+            ruled_out,
+            "CPM convention decided: the sender's data contradict every other reading"
+        ),
+        None => warn!(
+            station_id,
+            field = news.field,
+            ruled_out,
+            "no CPM convention fits the sender's data: every reading is kept"
+        ),
     }
 }
 

@@ -86,6 +86,16 @@ impl HeadingInterval {
         Self::new(self.theta, self.d + delta)
     }
 
+    /// The narrowest arc holding both arcs (their union): the circle less the wider of the
+    /// two gaps between them, which is the one on the far side of the nearer centres; the
+    /// full circle when the arcs leave no gap there.
+    pub fn hull(&self, other: &HeadingInterval) -> HeadingInterval {
+        let delta = wrap_angle(other.theta - self.theta);
+        let lo = (-self.d).min(delta - other.d);
+        let hi = self.d.max(delta + other.d);
+        HeadingInterval::clamped(self.theta + 0.5 * (lo + hi), 0.5 * (hi - lo))
+    }
+
     /// A sound enclosure of the intersection of two arcs that both contain the true heading,
     /// or `None` when they are disjoint (an inconsistent heading). When the arcs together
     /// cover more than half the circle their intersection may be two pieces; the narrower
@@ -124,6 +134,30 @@ mod tests {
         assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
         assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
         assert!((wrap_angle(0.5 - 2.0 * PI) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_hull_holds_both_arcs_across_the_cut_and_nothing_beyond() {
+        let a = HeadingInterval::new(PI - 0.1, 0.2).unwrap();
+        let b = HeadingInterval::new(-PI + 0.3, 0.1).unwrap();
+        // a = [pi - 0.3, pi + 0.1], b = [pi + 0.2, pi + 0.4]: the hull is [pi - 0.3, pi + 0.4].
+        for hull in [a.hull(&b), b.hull(&a)] {
+            assert!((hull.half_width() - 0.35).abs() < 1e-12);
+            assert!(wrap_angle(hull.theta() - (PI + 0.05)).abs() < 1e-12);
+            assert!(hull.contains(PI - 0.3) && hull.contains(PI + 0.4));
+            assert!(!hull.contains(PI - 0.31) && !hull.contains(PI + 0.41));
+        }
+        let inner = HeadingInterval::new(0.1, 0.05).unwrap();
+        let outer = HeadingInterval::new(0.0, 0.5).unwrap();
+        assert_eq!(outer.hull(&inner), outer);
+        let east = HeadingInterval::new(0.0, 1.5).unwrap();
+        let west = HeadingInterval::new(PI, 1.7).unwrap();
+        // Overlapping on both sides: nothing is left out.
+        assert!(east.hull(&west).is_unknown());
+        // A gap of 0.04 rad on each side: the hull leaves one out.
+        let narrower_west = HeadingInterval::new(PI, 1.6).unwrap();
+        assert!(!east.hull(&narrower_west).is_unknown());
+        assert!(east.hull(&HeadingInterval::unknown()).is_unknown());
     }
 
     #[test]

@@ -41,6 +41,14 @@ impl LengthInterval {
         value_m >= self.lo_m && value_m <= self.hi_m
     }
 
+    /// The smallest interval holding both.
+    pub fn hull(&self, other: &LengthInterval) -> LengthInterval {
+        LengthInterval {
+            lo_m: self.lo_m.min(other.lo_m),
+            hi_m: self.hi_m.max(other.hi_m),
+        }
+    }
+
     /// Whether the two intervals share a value.
     pub fn meets(&self, other: &LengthInterval) -> bool {
         self.lo_m <= other.hi_m && other.lo_m <= self.hi_m

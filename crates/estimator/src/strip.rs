@@ -65,6 +65,21 @@ impl Strip {
         self.r
     }
 
+    /// The narrowest strip with the same row holding both (their union), or `None` when
+    /// the rows differ (the union of strips along different directions is no strip).
+    pub fn hull(&self, other: &Strip) -> Option<Strip> {
+        if self.h != other.h {
+            return None;
+        }
+        let lo = (self.y - self.r).min(other.y - other.r);
+        let hi = (self.y + self.r).max(other.y + other.r);
+        Some(Strip {
+            h: self.h.clone(),
+            y: 0.5 * (lo + hi),
+            r: 0.5 * (hi - lo),
+        })
+    }
+
     /// `|h^T x - y| - r`: non-positive exactly when `x` lies in the strip (in the units of y).
     pub fn excess(&self, x: &DVector<f64>) -> f64 {
         (self.h.dot(x) - self.y).abs() - self.r

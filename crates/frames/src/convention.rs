@@ -1,9 +1,11 @@
 //! How a sender fills the CPM fields that public implementations write differently, so that
 //! each sender's objects are read the way it meant them.
 //!
-//! The default of every field is the standards' literal reading (TR 103 562 for CPM v1; the
-//! CDD for the measurement time of both versions). What implementations write instead, as
-//! checked in their public sources (see `config/README.md`, `[cpm_conventions]`):
+//! Each field is read as declared ([`Reading::Declared`]) or decided from the sender's data
+//! ([`Reading::Auto`], the default; see [`crate::trial`]). The literal readings are TR 103 562's
+//! for CPM v1 and the CDD's for the measurement time of both versions; what implementations
+//! write instead, as checked in their public sources (see `config/README.md`,
+//! `[cpm_conventions]`):
 //!
 //! | field | literal reading | other readings in the field |
 //! |---|---|---|
@@ -20,7 +22,7 @@
 use std::collections::HashMap;
 
 use serde::{Deserialize, Serialize};
-use v2xgw_its::StationType;
+use v2xgw_its::{Named, StationType};
 
 /// How a sender fills the CPM fields that implementations write differently.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -91,44 +93,112 @@ v2xgw_its::named_enum! {
     }
 }
 
-/// Some of a sender's conventions (a configuration table): each one given replaces the one
-/// it applies over.
+/// How one CPM field of a sender is read: as declared, or decided from its data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Reading<T> {
+    /// As declared.
+    Declared(T),
+    /// Decided from the sender's data: every reading still possible is applied together
+    /// until the data rule all but one out (see [`crate::trial`]).
+    #[default]
+    Auto,
+}
+
+impl<T: Named> Reading<T> {
+    /// The configuration value of [`Reading::Auto`].
+    pub const AUTO: &'static str = "auto";
+
+    /// Its configuration value.
+    pub fn name(self) -> &'static str {
+        match self {
+            Reading::Declared(value) => value.name(),
+            Reading::Auto => Self::AUTO,
+        }
+    }
+
+    /// Every configuration value: the readings' names, then `auto`.
+    pub fn names() -> Vec<&'static str> {
+        T::ALL
+            .iter()
+            .map(|value| value.name())
+            .chain([Self::AUTO])
+            .collect()
+    }
+}
+
+impl<T: Named> Serialize for Reading<T> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
+impl<'de, T: Named> Deserialize<'de> for Reading<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(deserializer)?;
+        if name == Self::AUTO {
+            return Ok(Reading::Auto);
+        }
+        T::named(&name).map(Reading::Declared).ok_or_else(|| {
+            let names = Self::names();
+            let expected = names.join("`, `");
+            serde::de::Error::custom(format!(
+                "unknown variant `{name}`, expected one of `{expected}`"
+            ))
+        })
+    }
+}
+
+/// How each CPM field of a sender is read. The default: every one `auto`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SenderReadings {
+    /// See [`CpmConventions::velocity`].
+    pub velocity: Reading<VelocityConvention>,
+    /// See [`CpmConventions::dimensions`].
+    pub dimensions: Reading<DimensionOrder>,
+    /// See [`CpmConventions::measurement_time`].
+    pub measurement_time: Reading<MeasurementTimeSign>,
+    /// See [`CpmConventions::yaw`].
+    pub yaw: Reading<YawConvention>,
+    /// See [`CpmConventions::reference_point`].
+    pub reference_point: Reading<ReferencePointPolicy>,
+}
+
+/// Some of a sender's readings (a configuration table): each one given replaces the one it
+/// applies over.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ConventionOverrides {
     /// See [`CpmConventions::velocity`].
-    pub velocity: Option<VelocityConvention>,
+    pub velocity: Option<Reading<VelocityConvention>>,
     /// See [`CpmConventions::dimensions`].
-    pub dimensions: Option<DimensionOrder>,
-    /// See [`CpmConventions::measurement_time`]; `auto` to decide it from the data.
-    pub measurement_time: Option<TimeSignReading>,
+    pub dimensions: Option<Reading<DimensionOrder>>,
+    /// See [`CpmConventions::measurement_time`].
+    pub measurement_time: Option<Reading<MeasurementTimeSign>>,
     /// See [`CpmConventions::yaw`].
-    pub yaw: Option<YawConvention>,
+    pub yaw: Option<Reading<YawConvention>>,
     /// See [`CpmConventions::reference_point`].
-    pub reference_point: Option<ReferencePointPolicy>,
+    pub reference_point: Option<Reading<ReferencePointPolicy>>,
 }
 
 impl ConventionOverrides {
-    /// `base` with every convention given here replacing its own.
-    pub fn over(&self, base: CpmConventions) -> CpmConventions {
-        CpmConventions {
+    /// `base` with every reading given here replacing its own.
+    pub fn over(&self, base: SenderReadings) -> SenderReadings {
+        SenderReadings {
             velocity: self.velocity.unwrap_or(base.velocity),
             dimensions: self.dimensions.unwrap_or(base.dimensions),
-            measurement_time: match self.measurement_time {
-                Some(TimeSignReading::Declared(sign)) => sign,
-                Some(TimeSignReading::Auto) | None => base.measurement_time,
-            },
+            measurement_time: self.measurement_time.unwrap_or(base.measurement_time),
             yaw: self.yaw.unwrap_or(base.yaw),
             reference_point: self.reference_point.unwrap_or(base.reference_point),
         }
     }
 }
 
-/// The conventions of every sender: the literal readings, overridden for all senders, then
-/// per station type, then per station id (each override replacing only what it gives).
+/// The readings of every sender: `auto`, overridden for all senders, then per station type,
+/// then per station id (each override replacing only what it gives).
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct SenderConventions {
-    /// Over the literal readings, for every sender.
+    /// Over `auto`, for every sender.
     pub default: ConventionOverrides,
     /// Over `default`, per station type.
     pub station_types: HashMap<StationType, ConventionOverrides>,
@@ -138,89 +208,18 @@ pub struct SenderConventions {
 
 impl SenderConventions {
     /// How station `station_id` of type `station_type` (a reserved code: as `Unknown`) is read.
-    /// Its measurement-time sign is decided from its data unless some level declares it.
-    pub fn for_sender(&self, station_id: u32, station_type: StationType) -> SenderReading {
+    pub fn for_sender(&self, station_id: u32, station_type: StationType) -> SenderReadings {
         let levels = [
             Some(&self.default),
             self.station_types.get(&station_type.configured_as()),
             self.stations.get(&station_id),
         ];
-        let mut reading = SenderReading {
-            conventions: CpmConventions::default(),
-            measurement_time: TimeSignReading::Auto,
-        };
-        for overrides in levels.into_iter().flatten() {
-            reading.conventions = overrides.over(reading.conventions);
-            if let Some(time) = overrides.measurement_time {
-                reading.measurement_time = time;
-            }
-        }
-        reading
-    }
-}
-
-/// How one sender is read: its conventions, and whether the sign of its measurement times is
-/// declared (then `conventions.measurement_time` is it) or to be decided from its data.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct SenderReading {
-    /// The conventions (the measurement-time sign only where declared).
-    pub conventions: CpmConventions,
-    /// The measurement-time sign, declared or `Auto`.
-    pub measurement_time: TimeSignReading,
-}
-
-/// The sign of a sender's measurement times as configured: declared, or decided from its data.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TimeSignReading {
-    /// As declared.
-    Declared(MeasurementTimeSign),
-    /// Decided by the sender's first measurement time that is not zero: no sensor measures
-    /// after the message reporting the measurement is generated, so one of the two readings
-    /// of that time is impossible (see [`MeasurementTimeSign::of_nonzero`]).
-    Auto,
-}
-
-impl TimeSignReading {
-    /// The configuration value of [`TimeSignReading::Auto`].
-    pub const AUTO: &'static str = "auto";
-
-    /// Every configuration value: the signs' names, then `auto`.
-    pub const NAMES: [&'static str; MeasurementTimeSign::ALL.len() + 1] = {
-        let mut names = [Self::AUTO; MeasurementTimeSign::ALL.len() + 1];
-        let mut i = 0;
-        while i < MeasurementTimeSign::ALL.len() {
-            names[i] = MeasurementTimeSign::ALL[i].name();
-            i += 1;
-        }
-        names
-    };
-
-    /// Its configuration value.
-    pub fn name(self) -> &'static str {
-        match self {
-            TimeSignReading::Declared(sign) => sign.name(),
-            TimeSignReading::Auto => Self::AUTO,
-        }
-    }
-}
-
-impl Serialize for TimeSignReading {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        serializer.serialize_str(self.name())
-    }
-}
-
-impl<'de> Deserialize<'de> for TimeSignReading {
-    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let name = String::deserialize(deserializer)?;
-        if name == Self::AUTO {
-            return Ok(TimeSignReading::Auto);
-        }
-        MeasurementTimeSign::ALL
-            .iter()
-            .find(|sign| sign.name() == name)
-            .map(|sign| TimeSignReading::Declared(*sign))
-            .ok_or_else(|| serde::de::Error::unknown_variant(&name, &Self::NAMES))
+        levels
+            .into_iter()
+            .flatten()
+            .fold(SenderReadings::default(), |readings, overrides| {
+                overrides.over(readings)
+            })
     }
 }
 
@@ -270,94 +269,113 @@ mod tests {
         assert!(serde_json::from_str::<CpmConventions>(r#"{"speed": "relative"}"#).is_err());
     }
 
+    fn declared<T>(value: T) -> Option<Reading<T>> {
+        Some(Reading::Declared(value))
+    }
+
     #[test]
     fn a_station_id_overrides_its_type_which_overrides_the_default_key_by_key() {
         let conventions = SenderConventions {
             default: ConventionOverrides {
-                dimensions: Some(DimensionOrder::LengthWidth),
+                dimensions: declared(DimensionOrder::LengthWidth),
                 ..Default::default()
             },
             station_types: HashMap::from([(
                 StationType::PassengerCar,
                 ConventionOverrides {
-                    velocity: Some(VelocityConvention::GroundBody),
-                    yaw: Some(YawConvention::Clockwise),
+                    velocity: declared(VelocityConvention::GroundBody),
+                    yaw: declared(YawConvention::Clockwise),
                     ..Default::default()
                 },
             )]),
             stations: HashMap::from([(
                 1003,
                 ConventionOverrides {
-                    yaw: Some(YawConvention::EastCounterClockwise),
+                    yaw: declared(YawConvention::EastCounterClockwise),
+                    reference_point: Some(Reading::Auto),
                     ..Default::default()
                 },
             )]),
         };
-        let car = conventions
-            .for_sender(1003, StationType::PassengerCar)
-            .conventions;
-        assert_eq!(car.dimensions, DimensionOrder::LengthWidth);
-        assert_eq!(car.velocity, VelocityConvention::GroundBody);
-        assert_eq!(car.yaw, YawConvention::EastCounterClockwise);
-        assert_eq!(car.reference_point, ReferencePointPolicy::Trust);
-        let other_car = conventions
-            .for_sender(1004, StationType::PassengerCar)
-            .conventions;
-        assert_eq!(other_car.yaw, YawConvention::Clockwise);
+        let car = conventions.for_sender(1003, StationType::PassengerCar);
+        assert_eq!(
+            car.dimensions,
+            Reading::Declared(DimensionOrder::LengthWidth)
+        );
+        assert_eq!(
+            car.velocity,
+            Reading::Declared(VelocityConvention::GroundBody)
+        );
+        assert_eq!(
+            car.yaw,
+            Reading::Declared(YawConvention::EastCounterClockwise)
+        );
+        assert_eq!(car.reference_point, Reading::Auto);
+        assert_eq!(car.measurement_time, Reading::Auto);
+        let other_car = conventions.for_sender(1004, StationType::PassengerCar);
+        assert_eq!(other_car.yaw, Reading::Declared(YawConvention::Clockwise));
         // The id's table applies whatever type the station turns out to be.
-        let as_truck = conventions
-            .for_sender(1003, StationType::HeavyTruck)
-            .conventions;
-        assert_eq!(as_truck.velocity, VelocityConvention::Relative);
-        assert_eq!(as_truck.yaw, YawConvention::EastCounterClockwise);
+        let as_truck = conventions.for_sender(1003, StationType::HeavyTruck);
+        assert_eq!(as_truck.velocity, Reading::Auto);
+        assert_eq!(
+            as_truck.yaw,
+            Reading::Declared(YawConvention::EastCounterClockwise)
+        );
         assert_eq!(
             SenderConventions::default().for_sender(1, StationType::Other(200)),
-            SenderReading {
-                conventions: CpmConventions::default(),
-                measurement_time: TimeSignReading::Auto,
-            }
+            SenderReadings::default()
         );
     }
 
     #[test]
-    fn the_measurement_time_sign_is_auto_unless_declared_and_then_the_last_level_s() {
-        let declared = |sign| ConventionOverrides {
-            measurement_time: Some(TimeSignReading::Declared(sign)),
-            ..Default::default()
-        };
+    fn every_reading_is_auto_unless_declared_and_auto_can_be_declared_again() {
+        assert_eq!(
+            SenderReadings::default(),
+            SenderReadings {
+                velocity: Reading::Auto,
+                dimensions: Reading::Auto,
+                measurement_time: Reading::Auto,
+                yaw: Reading::Auto,
+                reference_point: Reading::Auto,
+            }
+        );
         let conventions = SenderConventions {
-            default: declared(MeasurementTimeSign::GeneratedMinusMeasured),
+            default: ConventionOverrides {
+                measurement_time: declared(MeasurementTimeSign::GeneratedMinusMeasured),
+                ..Default::default()
+            },
             station_types: HashMap::new(),
             stations: HashMap::from([(
                 5,
                 ConventionOverrides {
-                    measurement_time: Some(TimeSignReading::Auto),
+                    measurement_time: Some(Reading::Auto),
                     ..Default::default()
                 },
             )]),
         };
-        let other = conventions.for_sender(4, StationType::Bus);
         assert_eq!(
-            other.measurement_time,
-            TimeSignReading::Declared(MeasurementTimeSign::GeneratedMinusMeasured)
-        );
-        assert_eq!(
-            other.conventions.measurement_time,
-            MeasurementTimeSign::GeneratedMinusMeasured
+            conventions.for_sender(4, StationType::Bus).measurement_time,
+            Reading::Declared(MeasurementTimeSign::GeneratedMinusMeasured)
         );
         assert_eq!(
             conventions.for_sender(5, StationType::Bus).measurement_time,
-            TimeSignReading::Auto
+            Reading::Auto
         );
         let parsed: ConventionOverrides =
-            serde_json::from_str(r#"{"measurement_time": "auto"}"#).unwrap();
-        assert_eq!(parsed.measurement_time, Some(TimeSignReading::Auto));
+            serde_json::from_str(r#"{"measurement_time": "auto", "yaw": "clockwise"}"#).unwrap();
+        assert_eq!(parsed.measurement_time, Some(Reading::Auto));
+        assert_eq!(parsed.yaw, declared(YawConvention::Clockwise));
         let error = serde_json::from_str::<ConventionOverrides>(r#"{"measurement_time": "x"}"#)
             .unwrap_err()
             .to_string();
         assert!(
             error.contains("`measured_minus_generated`, `generated_minus_measured`, `auto`"),
             "{error}"
+        );
+        assert!(serde_json::from_str::<ConventionOverrides>(r#"{"speed": "auto"}"#).is_err());
+        assert_eq!(
+            Reading::<VelocityConvention>::names(),
+            ["relative", "ground_body", "ground_east_north", "auto"]
         );
         assert_eq!(
             MeasurementTimeSign::of_nonzero(19),

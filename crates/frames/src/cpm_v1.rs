@@ -30,9 +30,10 @@
 //!   delta time to the time of the measurement of the object"; passed through as
 //!   `time_offset_s = t_measurement - t_generation`.
 //!
-//! Those are the literal readings, and the defaults. Senders in the field write several of
-//! these fields otherwise; [`CpmConventions`] says how one sender does, and
-//! [`crate::measure_object`] reads its objects accordingly (see [`crate::convention`]).
+//! Those are the literal readings ([`CpmConventions::default`]). Senders in the field write
+//! several of these fields otherwise; [`CpmConventions`] says how one sender does, and
+//! [`crate::measure_object`] reads its objects accordingly (see [`crate::convention`];
+//! [`crate::read_object`] reads them every way still possible, see [`crate::trial`]).
 
 use std::f64::consts::PI;
 

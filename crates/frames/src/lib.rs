@@ -39,21 +39,23 @@ pub mod rotation;
 pub mod sender;
 pub mod station_state;
 pub mod strip;
+pub mod trial;
 
 pub use config::{BoundsConfig, StationBounds};
 pub use convention::{
-    ConventionOverrides, CpmConventions, DimensionOrder, MeasurementTimeSign, ReferencePointPolicy,
-    SenderConventions, SenderReading, TimeSignReading, VelocityConvention, YawConvention,
+    ConventionOverrides, CpmConventions, DimensionOrder, MeasurementTimeSign, Reading,
+    ReferencePointPolicy, SenderConventions, SenderReadings, VelocityConvention, YawConvention,
 };
 pub use cpm_v1::offset_signs;
 pub use ego::EgoPose;
 pub use error::FramesError;
 pub use geodesy::{Geodetic, LocalTangentFrame};
 pub use heading::{heading_deg_from_yaw_rad, wrap_360, yaw_rad_from_heading_deg};
-pub use object::{measure_object, measure_object_along};
+pub use object::{measure_object, measure_object_along, read_object, ReadObject};
 pub use pose::{PositionConfidence, StationPose};
 pub use sender::SenderFrame;
 pub use station_state::station_observation;
 pub use strip::{Fallbacks, Observation, StripAxes};
+pub use trial::{ConventionTrial, CpmCandidates, ReadingSet};
 pub use v2xgw_estimator::{Footprint, HeadingInterval, LengthInterval, Strip};
 pub use v2xgw_its::{MessageView, ObjectRefPoint, ObjectView, StationType};

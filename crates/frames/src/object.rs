@@ -7,12 +7,13 @@ use v2xgw_estimator::{Footprint, LengthInterval};
 use v2xgw_its::{Measured, ObjectFrame, ObjectView};
 
 use crate::config::StationBounds;
-use crate::convention::CpmConventions;
+use crate::convention::{CpmConventions, MeasurementTimeSign};
 use crate::error::{finite, finite_opt, non_negative_opt, FramesError};
 use crate::pose::bound_or;
 use crate::relative::{unknown_speed_strip, RelativePosition, VelocityBound};
 use crate::sender::SenderFrame;
 use crate::strip::{Fallbacks, Observation, StripAxes};
+use crate::trial::{CpmCandidates, ReadAs, COURSE_MIN_SPEED_MPS};
 use v2xgw_estimator::HeadingInterval;
 
 /// The measurement in ENU of a perceived object, read with the sender's `conventions`,
@@ -43,6 +44,59 @@ pub fn measure_object_along(
         .measurement_time
         .offset_s(object.measurement_delta_ms);
     parts.measurement(sender, axes, time_offset_s)
+}
+
+/// A perceived object read under every combination of a sender's candidate readings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReadObject {
+    /// The smallest observation holding all of them: what the object is measured by.
+    pub cover: Observation,
+    /// The object under each combination, for the trial's tests; empty when the object is
+    /// read one way only (one combination left, or a CPM v2 object).
+    pub readings: Vec<ReadAs>,
+}
+
+/// A perceived object read under every combination of `candidates` with the measurement-time
+/// sign `time`, position strips along `axes` (a CPM v2 object, which only the time sign
+/// concerns, is read once).
+pub fn read_object(
+    object: &ObjectView,
+    sender: &SenderFrame,
+    candidates: &CpmCandidates,
+    time: MeasurementTimeSign,
+    axes: StripAxes,
+) -> Result<ReadObject, FramesError> {
+    let combinations = candidates.combinations(time);
+    if object.frame == ObjectFrame::EastNorthAtReference || combinations.len() <= 1 {
+        let conventions = combinations.first().copied().unwrap_or(CpmConventions {
+            measurement_time: time,
+            ..CpmConventions::default()
+        });
+        return Ok(ReadObject {
+            cover: measure_object_along(object, sender, &conventions, axes)?,
+            readings: Vec::new(),
+        });
+    }
+    let time_offset_s = time.offset_s(object.measurement_delta_ms);
+    let mut readings = Vec::with_capacity(combinations.len());
+    for conventions in combinations {
+        let parts = crate::cpm_v1::parts(object, sender, &conventions)?;
+        let course = parts
+            .velocity
+            .filter(|v| v.speed_mps.0 >= COURSE_MIN_SPEED_MPS)
+            .map(|v| v.direction(sender))
+            .filter(|course| !course.is_unknown());
+        readings.push(ReadAs {
+            conventions,
+            observation: parts.measurement(sender, axes, time_offset_s)?,
+            course,
+        });
+    }
+    let mut cover = readings[0].observation.clone();
+    for read in &readings[1..] {
+        cover = cover.hull(&read.observation)?;
+    }
+    Ok(ReadObject { cover, readings })
 }
 
 /// The object's reported position (m, in its frame), the half-widths of its hard confidence

@@ -58,6 +58,32 @@ impl Fallbacks {
     pub fn any(&self) -> bool {
         *self != Fallbacks::default()
     }
+
+    /// Every input that fell back in either.
+    pub fn union(&self, other: &Fallbacks) -> Fallbacks {
+        Fallbacks {
+            sender_position_confidence: self.sender_position_confidence
+                || other.sender_position_confidence,
+            sender_heading: self.sender_heading || other.sender_heading,
+            sender_heading_confidence: self.sender_heading_confidence
+                || other.sender_heading_confidence,
+            sender_speed: self.sender_speed || other.sender_speed,
+            sender_speed_confidence: self.sender_speed_confidence || other.sender_speed_confidence,
+            sender_length: self.sender_length || other.sender_length,
+            sender_width: self.sender_width || other.sender_width,
+            object_distance_confidence: self.object_distance_confidence
+                || other.object_distance_confidence,
+            object_velocity: self.object_velocity || other.object_velocity,
+            object_velocity_confidence: self.object_velocity_confidence
+                || other.object_velocity_confidence,
+            object_yaw: self.object_yaw || other.object_yaw,
+            object_yaw_confidence: self.object_yaw_confidence || other.object_yaw_confidence,
+            object_length: self.object_length || other.object_length,
+            object_width: self.object_width || other.object_width,
+            object_dimension_confidence: self.object_dimension_confidence
+                || other.object_dimension_confidence,
+        }
+    }
 }
 
 /// Everything one report says about one road user, as sets in the origin's ENU frame.
@@ -99,6 +125,29 @@ impl Observation {
             time: time_s,
             strips: self.strips.to_vec(),
             heading,
+        })
+    }
+
+    /// The smallest observation holding both (the same road user read two ways, at the same
+    /// time): each strip's union, the heading arcs' and footprint bounds' hulls, the
+    /// fallbacks of either. An error if their strips lie along different rows.
+    pub fn hull(&self, other: &Observation) -> Result<Observation, FramesError> {
+        let mut strips = self.strips.clone();
+        for (mine, theirs) in strips.iter_mut().zip(&other.strips) {
+            *mine = mine.hull(theirs).ok_or(FramesError::FrameMismatch {
+                field: "strips",
+                expected: "the same rows in both readings",
+            })?;
+        }
+        Ok(Observation {
+            strips,
+            heading: self.heading.hull(&other.heading),
+            footprint: Footprint {
+                length: self.footprint.length.hull(&other.footprint.length),
+                width: self.footprint.width.hull(&other.footprint.width),
+            },
+            time_offset_s: self.time_offset_s,
+            fallbacks: self.fallbacks.union(&other.fallbacks),
         })
     }
 

@@ -14,13 +14,17 @@ use std::f64::consts::PI;
 use nalgebra::{DVector, Rotation2, Vector2, Vector3};
 use proptest::prelude::*;
 use v2xgw_frames::geodesy::{ecef_to_enu_rotation, ecef_to_geodetic, geodetic_to_ecef};
+use v2xgw_frames::trial::self_test;
 use v2xgw_frames::{
     heading_deg_from_yaw_rad, measure_object, measure_object_along, offset_signs,
     station_observation, CpmConventions, DimensionOrder, Geodetic, LocalTangentFrame,
     ObjectRefPoint, ObjectView, Observation, PositionConfidence, SenderFrame, StationBounds,
     StationPose, StationType, Strip, StripAxes,
 };
-use v2xgw_frames::{MeasurementTimeSign, ReferencePointPolicy, VelocityConvention, YawConvention};
+use v2xgw_frames::{
+    read_object, CpmCandidates, MeasurementTimeSign, ReferencePointPolicy, SenderReadings,
+    VelocityConvention, YawConvention,
+};
 use v2xgw_its::{Measured, ObjectFrame, ObjectVelocity};
 
 const SCALE: f64 = 2.0;
@@ -398,6 +402,16 @@ fn v2_report(o: &Object, n: &Noise, polar: bool) -> ObjectView {
     }
 }
 
+/// Whether an RSU reads `c` as it reads `written`: every velocity reading alike, and the yaw
+/// counter-clockwise from east as counter-clockwise from its x axis (east).
+fn equivalent_for_an_rsu(c: &CpmConventions, written: &CpmConventions) -> bool {
+    let ccw = |y| match y {
+        YawConvention::EastCounterClockwise => YawConvention::CounterClockwise,
+        other => other,
+    };
+    ccw(c.yaw) == ccw(written.yaw)
+}
+
 /// `|h x - y| - r` of a strip at the state `x` (non-positive inside).
 fn excess(strip: &Strip, x: &Vector3<f64>) -> f64 {
     strip.excess(&DVector::from_column_slice(x.as_slice()))
@@ -455,6 +469,59 @@ proptest! {
         let (x, yaw) = truth(&w, &o, !w.rsu);
         assert_contains(&m, &x, Some(yaw), &o);
         prop_assert_eq!(m.time_offset_s, -f64::from(writer.measured_before_ms) / 1000.0);
+    }
+
+    #[test]
+    fn cpm_v1_read_under_every_reading_contains_the_true_state(
+        w in world(), o in object(), n in noise(), writer in writer(),
+    ) {
+        let s = SenderFrame::resolve(&w.reported, &frame(), &bounds()).unwrap();
+        let report = v1_report_as(&w, &o, &n, &writer);
+        let candidates = CpmCandidates::of(&SenderReadings::default(), w.rsu);
+        let time = writer.conventions.measurement_time;
+        let read = read_object(&report, &s, &candidates, time, StripAxes::Sender).unwrap();
+        let (x, yaw) = truth(&w, &o, !w.rsu);
+        assert_contains(&read.cover, &x, Some(yaw), &o);
+        prop_assert_eq!(read.readings.len(), candidates.combinations(time).len());
+        // Each reading's own set is inside the cover.
+        for r in &read.readings {
+            for (own, cover) in r.observation.strips.iter().zip(&read.cover.strips) {
+                prop_assert!(own.y() - own.r() >= cover.y() - cover.r() - 1e-9);
+                prop_assert!(own.y() + own.r() <= cover.y() + cover.r() + 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn a_vehicle_heading_where_it_goes_never_fails_its_writer_s_reading(
+        w in world(), o in object(), n in noise(), writer in writer(), speed in 0.0..20.0f64,
+    ) {
+        // A vehicle: longer than wide, moving along its yaw.
+        let frame_yaw = if w.rsu { 0.0 } else { w.true_yaw_local_rad };
+        let heading = frame_yaw + o.yaw_rad;
+        let o = Object {
+            length_m: o.length_m.max(o.width_m),
+            width_m: o.length_m.min(o.width_m),
+            velocity_local_mps: speed * Vector2::new(heading.cos(), heading.sin()),
+            ..o
+        };
+        let s = SenderFrame::resolve(&w.reported, &frame(), &bounds()).unwrap();
+        let report = v1_report_as(&w, &o, &n, &writer);
+        let candidates = CpmCandidates::of(&SenderReadings::default(), w.rsu);
+        let time = writer.conventions.measurement_time;
+        let read = read_object(&report, &s, &candidates, time, StripAxes::Sender).unwrap();
+        let written = writer.conventions;
+        for (c, failed) in self_test(&read.readings, true) {
+            // An RSU's trial holds one of each set of equivalent readings.
+            let as_written = c.dimensions == written.dimensions
+                && c.reference_point == written.reference_point
+                && if w.rsu {
+                    equivalent_for_an_rsu(&c, &written)
+                } else {
+                    c.velocity == written.velocity && c.yaw == written.yaw
+                };
+            prop_assert!(!(as_written && failed), "{:?} failed, written {:?}", c, written);
+        }
     }
 
     #[test]
@@ -750,4 +817,66 @@ fn position_errors_at_the_ends_of_a_degenerate_ellipse_stay_inside() {
             }
         }
     }
+}
+
+#[test]
+fn a_car_driving_across_the_sender_fails_the_yaw_and_dimension_readings_it_does_not_write() {
+    // A sender heading north at 10 m/s; 20 m ahead a car crossing eastwards at 10 m/s, its
+    // yaw written clockwise (90 deg), its dimensions length first (4.5, 1.8), its velocity the
+    // ground velocity in the sender's axes ((0, -10): east is the sender's right).
+    let f = frame();
+    let mut pose = StationPose::at(StationType::PassengerCar, f.origin());
+    pose.position_confidence = Some(PositionConfidence {
+        semi_major_m: 0.5,
+        semi_minor_m: 0.5,
+        semi_major_orientation_deg: None,
+    });
+    pose.heading_deg = Some(0.0);
+    pose.heading_confidence_deg = Some(1.0);
+    pose.speed_mps = Some(10.0);
+    pose.speed_confidence_mps = Some(0.1);
+    let s = SenderFrame::resolve(&pose, &f, &bounds()).unwrap();
+    let o = ObjectView {
+        x_m: Some(measured(20.0, 0.2)),
+        y_m: Some(measured(0.0, 0.2)),
+        velocity: Some(ObjectVelocity::Cartesian {
+            x_mps: measured(0.0, 0.2),
+            y_mps: measured(-10.0, 0.2),
+        }),
+        yaw_deg: Some(measured(90.0, 2.0)),
+        // The view reads dimension 1 as the width, 2 as the length.
+        width_m: Some(measured(4.5, 0.1)),
+        length_m: Some(measured(1.8, 0.1)),
+        ..bare_v1_object()
+    };
+    let candidates = CpmCandidates::of(&SenderReadings::default(), false);
+    let time = MeasurementTimeSign::default();
+    let read = read_object(&o, &s, &candidates, time, StripAxes::Sender).unwrap();
+    let failed = |test: &dyn Fn(&CpmConventions) -> bool| {
+        self_test(&read.readings, true)
+            .into_iter()
+            .filter(|(c, _)| test(c))
+            .all(|(_, failed)| failed)
+    };
+    // Read as width first, the car is wider than long; read counter-clockwise, it heads
+    // west (or, from east, north) while it moves east (or north-east, relative).
+    assert!(failed(&|c| c.dimensions == DimensionOrder::WidthLength));
+    assert!(!failed(&|c| c.dimensions == DimensionOrder::LengthWidth));
+    assert!(failed(&|c| c.yaw == YawConvention::CounterClockwise));
+    assert!(failed(&|c| c.yaw == YawConvention::EastCounterClockwise));
+    assert!(!failed(&|c| c.yaw == YawConvention::Clockwise));
+    // Relative, the car's ground velocity is (10, -10) in body axes: south-east, 45 deg off
+    // its clockwise heading east; as the ground velocity east/north it moves south.
+    let written = |c: &CpmConventions| {
+        c.yaw == YawConvention::Clockwise && c.dimensions == DimensionOrder::LengthWidth
+    };
+    assert!(failed(
+        &|c| written(c) && c.velocity == VelocityConvention::Relative
+    ));
+    assert!(failed(
+        &|c| written(c) && c.velocity == VelocityConvention::GroundEastNorth
+    ));
+    assert!(!failed(
+        &|c| written(c) && c.velocity == VelocityConvention::GroundBody
+    ));
 }

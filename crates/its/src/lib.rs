@@ -17,6 +17,7 @@
 
 mod message;
 mod named_enum;
+pub use named_enum::Named;
 mod object;
 mod station;
 

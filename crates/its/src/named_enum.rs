@@ -3,7 +3,7 @@
 
 /// Declares fieldless enums (one or several) whose variants have stable names: the enum (serialised by those
 /// names; the calling crate needs `serde` with `derive`), `ALL` (every variant, in declaration
-/// order), `name()` and `Display` (the name). Attributes before `pub enum`, such as doc
+/// order), `name()`, `Display` (the name) and [`Named`]. Attributes before `pub enum`, such as doc
 /// comments or `#[derive(Default)]`, go on the enum; those before a variant, on the variant.
 ///
 /// ```
@@ -57,10 +57,33 @@ macro_rules! named_enum {
             }
         }
 
+        impl $crate::Named for $name {
+            const ALL: &'static [$name] = $name::ALL;
+
+            fn name(self) -> &'static str {
+                $name::name(self)
+            }
+        }
+
         impl std::fmt::Display for $name {
             fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
                 f.write_str(self.name())
             }
         }
     };
+}
+
+/// A fieldless enum whose variants have stable names ([`named_enum!`] implements it), for
+/// code generic over such enums.
+pub trait Named: Copy + PartialEq + 'static {
+    /// Every variant, in declaration order.
+    const ALL: &'static [Self];
+
+    /// The variant's name.
+    fn name(self) -> &'static str;
+
+    /// The variant named `name`, if any.
+    fn named(name: &str) -> Option<Self> {
+        Self::ALL.iter().copied().find(|v| v.name() == name)
+    }
 }

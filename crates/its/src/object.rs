@@ -164,3 +164,15 @@ pub struct ObjectView {
     /// Classification hypotheses.
     pub classification: Vec<ObjectClass>,
 }
+
+impl ObjectView {
+    /// The class of its most confident classification hypothesis (the first of equals), if
+    /// it has any.
+    pub fn likeliest_class(&self) -> Option<ClassKind> {
+        self.classification
+            .iter()
+            .enumerate()
+            .max_by_key(|(i, c)| (c.confidence_pct.unwrap_or(0), std::cmp::Reverse(*i)))
+            .map(|(_, c)| c.class)
+    }
+}

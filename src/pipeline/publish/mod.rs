@@ -184,7 +184,17 @@ pub fn fuse_tracks(
             Some(ego) => Some(area_record(&ego_zonotope(ego, &occupied)?)?),
             None => None,
         };
+        let sources: Vec<SourceRecord> = group
+            .members
+            .iter()
+            .map(|&i| {
+                let key = &keys[i];
+                let fused = Some(i) != left_out_member;
+                source_record(key, entries_in_order[i], context, suspect(key), fused)
+            })
+            .collect();
         let flags = Flags {
+            pending_reading: sources.iter().any(|s| !s.pending_readings.is_empty()),
             inconsistent_strips: entries.iter().map(|(_, e)| e.inconsistent_strips).sum(),
             recently_inconsistent: entries.iter().any(|(_, e)| e.last_update_inconsistent),
             fallbacks: entries.iter().any(|(_, e)| e.fallbacks),
@@ -225,15 +235,7 @@ pub fn fuse_tracks(
             occupancy_ego,
             heading_deg: v2xgw_frames::heading_deg_from_yaw_rad(heading.theta()),
             heading_half_width_deg: heading.half_width().to_degrees(),
-            sources: group
-                .members
-                .iter()
-                .map(|&i| {
-                    let key = &keys[i];
-                    let fused = Some(i) != left_out_member;
-                    source_record(key, entries_in_order[i], context, suspect(key), fused)
-                })
-                .collect(),
+            sources,
             flags,
         });
     }
@@ -441,9 +443,14 @@ fn source_record(
     fused: bool,
 ) -> SourceRecord {
     let station_id = u32::try_from(key.source).unwrap_or(u32::MAX);
+    let object_id = u16::try_from(key.object).ok();
     SourceRecord {
         station_id,
-        object_id: u16::try_from(key.object).ok(),
+        object_id,
+        pending_readings: match object_id {
+            Some(_) => context.senders.pending_readings(station_id),
+            None => Vec::new(),
+        },
         station_type: class_of_station(e.sender_type),
         local: station_id == context.ego_station_id,
         suspect,

@@ -44,6 +44,9 @@ pub struct SourceRecord {
     pub local: bool,
     /// Whether its sender is suspect (its sets contradict its own tracks or other sources).
     pub suspect: bool,
+    /// The CPM v1 fields its sender's readings are still undecided in (`auto`): its set covers
+    /// every reading of them left.
+    pub pending_readings: Vec<&'static str>,
     /// Whether its set went into the published one (false: it contradicted the others).
     pub fused: bool,
     /// Time since the track's latest update, ms.
@@ -71,6 +74,9 @@ pub struct Flags {
     pub contradicted: bool,
     /// Some source's sender is suspect.
     pub suspect_source: bool,
+    /// Some source's set covers more than one reading of its sender's CPM fields
+    /// (`sources[].pending_readings`).
+    pub pending_reading: bool,
     /// Another station's view of the ego itself, possibly: the fused set meets the ego's own
     /// state set and every source's size and heading bounds meet the ego's (no source is the
     /// ego's own perception). Kept, not dropped: a road user right beside the ego can look the
