@@ -359,9 +359,16 @@ fn the_measurement_time_sign_is_decided_from_the_first_nonzero_time_unless_decla
             &config_declaring_for_sv(&format!("measurement_time = \"{other}\"")),
         );
         let misread = simulated.check(&wrong);
+        // Every object with a nonzero time reads as measured after its message: suspect.
+        let suspect_after_ms = misread
+            .suspect_since_ms(SV)
+            .map(|t| t - simulated.first_message_ms(SV, MessageType::CpmV1));
+        let without = misread.misses_without(SV);
         println!(
-            "{name}: declared {other}, {} misses and {} duplicates",
+            "{name}: declared {other}, {} misses ({} of sets without the SV) and {} \
+             duplicates; the SV suspect after {suspect_after_ms:?} ms",
             misread.misses.len(),
+            without.len(),
             misread.duplicates.len()
         );
         assert!(
@@ -369,6 +376,13 @@ fn the_measurement_time_sign_is_decided_from_the_first_nonzero_time_unless_decla
             "{name}: the wrong sign missed nothing"
         );
         assert!(misread.summary["senders"][SV.to_string()]["measurement_time"].is_null());
+        let after_ms = suspect_after_ms.unwrap_or_else(|| panic!("{name}: never suspect"));
+        assert!(after_ms <= 2000.0, "{name}: suspect after {after_ms} ms");
+        assert!(
+            without.is_empty(),
+            "{name}: {:?}",
+            &without[..without.len().min(3)]
+        );
     }
 }
 

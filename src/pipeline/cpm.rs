@@ -10,6 +10,7 @@ use super::accounting::Outcome;
 use super::classes::class_of_object;
 use super::publish::is_ego;
 use super::reasons::{Decoded, DropReason};
+use super::senders::Evidence;
 use super::tracks::Report;
 use super::Pipeline;
 
@@ -104,6 +105,18 @@ impl Pipeline {
                     .measurement_time(station_id, object.measurement_delta_ms, now_ms)
             }
         };
+        if object.measurement_delta_ms != 0 {
+            let future = time.offset_s(object.measurement_delta_ms) > 0.0;
+            self.senders.record(
+                station_id,
+                now_ms,
+                Evidence {
+                    timed_objects: 1,
+                    future_objects: u64::from(future),
+                    ..Evidence::default()
+                },
+            );
+        }
         let read = read_object(object, sender, &read_as.candidates, time, StripAxes::Sender)
             .map_err(|e| DropReason::of_object(&e))?;
         let class = class_of_object(object);

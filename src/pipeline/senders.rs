@@ -47,7 +47,9 @@ v2xgw_its::named_enum! {
 pub struct SuspectSettings {
     /// The window the shares are taken over, s of the receive clock (> 0, <= 60).
     pub window_s: f64,
-    /// Largest share of a sender's strips that may be rejected as inconsistent.
+    /// Largest share of a sender's strips that may be rejected as inconsistent, and of its
+    /// objects with a nonzero measurement time that may read as measured after their message
+    /// was generated.
     pub max_rejected_share: f64,
     /// Largest share of a sender's contested object-steps (another source's road user near)
     /// that may conflict (meet none of those near).
@@ -87,6 +89,11 @@ pub struct Evidence {
     pub contested: u64,
     /// Of those, meeting none of those near sets.
     pub conflicts: u64,
+    /// Its objects with a measurement time other than zero.
+    pub timed_objects: u64,
+    /// Of those, measured after their message was generated, as the sign applied reads them
+    /// (impossible: the sign declared is wrong, or the sender mixes signs).
+    pub future_objects: u64,
 }
 
 impl Evidence {
@@ -96,11 +103,19 @@ impl Evidence {
         self.object_steps += other.object_steps;
         self.contested += other.contested;
         self.conflicts += other.conflicts;
+        self.timed_objects += other.timed_objects;
+        self.future_objects += other.future_objects;
     }
 
     /// The share of rejected strips, if there are enough strips to tell.
     fn rejected_share(&self, min: u64) -> Option<f64> {
         (self.strips >= min.max(1)).then(|| self.rejected_strips as f64 / self.strips as f64)
+    }
+
+    /// The share of timed objects measured after generation, if there are enough to tell.
+    fn future_share(&self, min: u64) -> Option<f64> {
+        (self.timed_objects >= min.max(1))
+            .then(|| self.future_objects as f64 / self.timed_objects as f64)
     }
 
     /// The share of contested object-steps in conflict, if there are enough to tell.
@@ -378,7 +393,14 @@ impl Senders {
                 health.window.pop_front();
             }
             let e = health.windowed();
-            let rejected = e.rejected_share(s.min_evidence);
+            // Objects measured in the future count as rejected strips do.
+            let rejected = [
+                e.rejected_share(s.min_evidence),
+                e.future_share(s.min_evidence),
+            ]
+            .into_iter()
+            .flatten()
+            .reduce(f64::max);
             let conflicts = e.conflict_share(s.min_evidence);
             // How far past the thresholds (above 1: over one of them).
             let excess = (rejected.unwrap_or(0.0) / s.max_rejected_share)
@@ -425,6 +447,8 @@ impl Senders {
                     strips = e.strips,
                     conflicts = e.conflicts,
                     contested = e.contested,
+                    future_objects = e.future_objects,
+                    timed_objects = e.timed_objects,
                     window_s = s.window_s,
                     policy = s.policy.name(),
                     "suspect sender: its sets contradict its own tracks or the other sources \
@@ -495,6 +519,26 @@ mod tests {
             conflicts,
             ..Evidence::default()
         }
+    }
+
+    #[test]
+    fn objects_measured_after_their_message_count_as_rejected_strips() {
+        let mut senders = Senders::new(SuspectSettings::default());
+        let timed = |future| Evidence {
+            timed_objects: 1,
+            future_objects: u64::from(future),
+            ..Evidence::default()
+        };
+        // One in 25 (4 %): under the 5 % threshold.
+        for i in 0..25 {
+            senders.record(3, f64::from(i), timed(i == 0));
+        }
+        senders.review(30.0);
+        assert!(!senders.is_suspect(3));
+        senders.record(3, 40.0, timed(true));
+        senders.review(40.0);
+        assert!(senders.is_suspect(3), "2 of 26");
+        assert_eq!(senders.report()[&3].window.future_objects, 2);
     }
 
     #[test]
