@@ -453,6 +453,38 @@ fn front_points_labelled_mid() {
 }
 
 #[test]
+fn front_points_labelled_mid_on_objects_numbered_with_station_ids() {
+    // The SV numbers the parked car with its station id (102 here: CPM v1 ids are 0..255), so
+    // its view of it must meet the car's own CAM track, whatever else is near. The car's
+    // receiver is RTK-grade (0.4 m hard bound), so a front point read as the centre, 2.25 m
+    // off, shows.
+    let pv = "station_id = 1002\nroad_user = \"pv\"\ncam = true\nlatency_ms = 3\n\
+              [stations.confidence]\nposition_semi_major_m = [0.8, 1.5]\n\
+              position_semi_minor_m = [0.5, 1.0]";
+    let precise_pv = "station_id = 102\nroad_user = \"pv\"\ncam = true\nlatency_ms = 3\n\
+                      [stations.confidence]\nposition_semi_major_m = [0.1, 0.2]\n\
+                      position_semi_minor_m = [0.05, 0.1]";
+    let failures = declared_auto_and_wrong(
+        &scenario_with_sv(
+            "reference_point = \"front_as_mid\"\nobject_ids = \"station_ids\"",
+            &[(pv, precise_pv)],
+        ),
+        &Written {
+            name: "front-as-mid-ids",
+            field: "reference_point",
+            reading: "unknown",
+            wrong: "trust",
+            detected: Detected::Suspect,
+            decides: true,
+        },
+    );
+    assert!(
+        failures > 0,
+        "trusting the SV's `mid` labels on front points missed nothing"
+    );
+}
+
+#[test]
 fn front_points_labelled_top_mid_need_nothing_declared() {
     let text = scenario_with_sv_writing("reference_point = \"front_as_top_mid\"");
     let simulated = Simulated::new("conventions-front-top-mid", &text);

@@ -3,11 +3,12 @@
 //! (see [`v2xgw_frames::trial`]).
 
 use nalgebra::DVector;
-use v2xgw_estimator::{HeadingInterval, Zonotope};
+use v2xgw_estimator::{HeadingInterval, Track, Zonotope};
 use v2xgw_frames::trial::self_test;
 use v2xgw_frames::{Observation, ReadObject};
 use v2xgw_its::{ClassKind, ObjectView};
 
+use super::tracks::station_key;
 use super::Pipeline;
 
 /// How far back (s) another source's road user is taken from its latest set: beyond, its
@@ -36,7 +37,8 @@ impl Pipeline {
     /// Tests station `station_id`'s readings on `object` (of class `class`), read as `read`
     /// and measured at `time_s`, and counts the results. A combination fails where the report
     /// itself contradicts it, or where its set meets none of the other sources' road users
-    /// of the class that the cover meets while another combination's set meets one.
+    /// of the class that the cover meets (the station's own, for an object numbered with a
+    /// station's id) while another combination's set meets one.
     pub(super) fn test_readings(
         &mut self,
         station_id: u32,
@@ -48,7 +50,16 @@ impl Pipeline {
     ) {
         let vehicle = matches!(object.likeliest_class(), Some(ClassKind::Vehicle(_)));
         let mut results = self_test(&read.readings, vehicle);
-        let others = self.others_near(station_id, class, &read.cover, time_s);
+        // An object numbered with a station's id, near that station's own track, is that
+        // station (as senders that number objects so intend): its set must meet that track.
+        // Otherwise it must meet one of the road users near it, whichever it is.
+        let matched = object
+            .object_id
+            .and_then(|id| self.station_near(station_id, u32::from(id), &read.cover, time_s));
+        let others = match matched {
+            Some(station) => vec![station],
+            None => self.others_near(station_id, class, &read.cover, time_s),
+        };
         if !others.is_empty() {
             let meets: Vec<bool> = read
                 .readings
@@ -64,9 +75,24 @@ impl Pipeline {
         self.senders.record_tests(station_id, &results, now_ms);
     }
 
+    /// Station `object_station`'s own track (from its CAMs) at `time_s`, if it is not
+    /// `station_id` and `cover` may meet it.
+    fn station_near(
+        &self,
+        station_id: u32,
+        object_station: u32,
+        cover: &Observation,
+        time_s: f64,
+    ) -> Option<OtherView> {
+        if object_station == station_id {
+            return None;
+        }
+        let entry = self.tracks.get(&station_key(object_station))?;
+        view_at(&entry.track, time_s).filter(|view| view.meets(cover))
+    }
+
     /// The road users of `class` that sources other than `station_id` track and `cover` may
-    /// meet, at `time_s`: predicted there, or, when their latest set is later (by at most
-    /// [`MOST_BEHIND_S`]), its box widened by how far their motion bounds let them have come.
+    /// meet, at `time_s` (see [`view_at`]).
     fn others_near(
         &self,
         station_id: u32,
@@ -77,25 +103,29 @@ impl Pipeline {
         self.tracks
             .iter()
             .filter(|(key, entry)| key.source != u64::from(station_id) && entry.class == class)
-            .filter_map(|(_, entry)| {
-                let track = &entry.track;
-                let behind_s = track.time() - time_s;
-                let view = if behind_s <= 0.0 {
-                    let (set, heading) = track.predicted(time_s).ok()?;
-                    OtherView { set, heading }
-                } else if behind_s <= MOST_BEHIND_S {
-                    earlier(
-                        track.set(),
-                        track.heading(),
-                        &track.config().bounds,
-                        behind_s,
-                    )?
-                } else {
-                    return None;
-                };
-                view.meets(cover).then_some(view)
-            })
+            .filter_map(|(_, entry)| view_at(&entry.track, time_s))
+            .filter(|view| view.meets(cover))
             .collect()
+    }
+}
+
+/// A track's road user at `time_s`: predicted there, or, when its latest set is later (by at
+/// most [`MOST_BEHIND_S`]), that set's box widened by how far its motion bounds let it have
+/// come.
+fn view_at(track: &Track, time_s: f64) -> Option<OtherView> {
+    let behind_s = track.time() - time_s;
+    if behind_s <= 0.0 {
+        let (set, heading) = track.predicted(time_s).ok()?;
+        Some(OtherView { set, heading })
+    } else if behind_s <= MOST_BEHIND_S {
+        earlier(
+            track.set(),
+            track.heading(),
+            &track.config().bounds,
+            behind_s,
+        )
+    } else {
+        None
     }
 }
 

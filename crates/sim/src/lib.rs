@@ -67,6 +67,7 @@ use noise::Noise;
 use report::{object_report, self_report, ObjectReport, ObjectSize, ObjectTruth, OwnSize};
 use scenario::{CpmVersion, Station};
 use truth::{micro, Record, TruthMessage, TruthObject, TruthRoadUser, TruthStep};
+use writer::ObjectIds;
 
 pub use scenario::Scenario;
 
@@ -332,7 +333,17 @@ pub fn simulate(scenario: &Scenario, seed: u64) -> anyhow::Result<Simulation> {
                     }
                     let ids = &mut object_ids[index];
                     let next = u16::try_from(ids.len() + 1)?;
-                    let object_id = *ids.entry(name.clone()).or_insert(next);
+                    let own_id = match writes.object_ids {
+                        ObjectIds::Sequential => None,
+                        ObjectIds::StationIds => scenario
+                            .stations
+                            .iter()
+                            .find(|s| s.road_user.as_deref() == Some(name.as_str()))
+                            .map(|s| u16::try_from(s.station_id))
+                            .transpose()
+                            .context("a station id as an object id (at most 65535)")?,
+                    };
+                    let object_id = *ids.entry(name.clone()).or_insert(own_id.unwrap_or(next));
                     let literal = observe(geometry, report_frame, state);
                     let (exact, reference_point) = match version {
                         CpmVersion::V1 => writes.write_v1(

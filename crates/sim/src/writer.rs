@@ -30,6 +30,20 @@ pub struct WriterStyle {
     pub reference_point: WrittenPoint,
     /// How long before the message's generation its objects are measured, ms (0..=1000).
     pub measured_before_ms: u64,
+    /// How it numbers its objects.
+    pub object_ids: ObjectIds,
+}
+
+/// How a station numbers the objects it perceives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObjectIds {
+    /// 1, 2, ... in the order it first perceives them.
+    #[default]
+    Sequential,
+    /// A station's own station id for a road user that is a station (as some senders do),
+    /// otherwise sequential from 1.
+    StationIds,
 }
 
 /// The point of the box a CPM v1 object's position gives, and its `objectRefPoint` label.

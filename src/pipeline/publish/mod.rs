@@ -291,6 +291,7 @@ fn conflicts(
         }
     }
     let hulls: Vec<IntervalHull> = estimates.iter().map(|e| e.set.interval_hull()).collect();
+    let index: BTreeMap<&TrackKey, usize> = keys.iter().enumerate().map(|(i, k)| (k, i)).collect();
     let ego = context
         .ego_track
         .map(|ego| (&ego.set, ego.set.interval_hull()));
@@ -308,12 +309,29 @@ fn conflicts(
             let Ok(station_id) = u32::try_from(source) else {
                 continue;
             };
+            let near =
+                |hull: &IntervalHull| hulls[i].distance_over(hull, &POSITION_COORDS) < near_m;
+            // An object numbered with another station's id, near that station's own track, is
+            // that station: it must meet that track, whatever else is near.
+            let numbered = u32::try_from(keys[i].object)
+                .ok()
+                .filter(|&id| u64::from(id) != source)
+                .and_then(|id| index.get(&station_key(id)).copied())
+                .filter(|&j| near(&hulls[j]));
             // Its group agreed without it: it contradicts the other sources.
             let (contested, conflict) = if left_out.contains(&i) {
                 (true, true)
+            } else if let Some(j) = numbered {
+                let meets = same_road_user_possible(
+                    step.entries[i],
+                    step.entries[j],
+                    &step.headings[i],
+                    &step.headings[j],
+                ) && intersects(&estimates[i].set, &estimates[j].set)
+                    .map_err(|e| e.to_string())?
+                    .intersects;
+                (true, !meets)
             } else {
-                let near =
-                    |hull: &IntervalHull| hulls[i].distance_over(hull, &POSITION_COORDS) < near_m;
                 // The near, better-backed road users: set, entry and heading of each.
                 let mut others: Vec<(&Zonotope, &TrackEntry, &HeadingInterval)> = (0..keys.len())
                     .filter(|&j| {
