@@ -358,13 +358,13 @@ impl Senders {
         }
     }
 
-    /// The fields of `station_id`'s CPM v1 readings still pending (its sets cover more than
-    /// one reading of them).
-    pub fn pending_readings(&self, station_id: u32) -> Vec<&'static str> {
+    /// The readings of `station_id`'s CPM v1 fields still possible, once it sent a CPM v1
+    /// object.
+    pub fn candidates_of(&self, station_id: u32) -> Option<CpmCandidates> {
         self.health
             .get(&station_id)
             .and_then(|h| h.readings.as_ref())
-            .map_or_else(Vec::new, |t| t.trial.candidates().pending())
+            .map(|t| t.trial.candidates())
     }
 
     /// Whether `station_id` is suspect.

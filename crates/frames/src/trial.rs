@@ -184,6 +184,22 @@ impl CpmCandidates {
         all
     }
 
+    /// The readings each field is measured under, by configuration name: those left, but
+    /// only `unknown` for a reference point where it is left (it holds `trust`'s sets).
+    pub fn applied(&self) -> BTreeMap<&'static str, Vec<&'static str>> {
+        let reference_point = if self.reference_point.contains(ReferencePointPolicy::Unknown) {
+            vec![ReferencePointPolicy::Unknown.name()]
+        } else {
+            self.reference_point.names()
+        };
+        BTreeMap::from([
+            ("velocity", self.velocity.names()),
+            ("dimensions", self.dimensions.names()),
+            ("yaw", self.yaw.names()),
+            ("reference_point", reference_point),
+        ])
+    }
+
     /// Whether no field is pending.
     pub fn decided(&self) -> bool {
         self.pending().is_empty()
@@ -566,5 +582,12 @@ mod tests {
             reference_point: Reading::Declared(ReferencePointPolicy::Trust),
         };
         assert!(CpmCandidates::of(&declared, false).decided());
+        let applied = CpmCandidates::of(&SenderReadings::default(), true).applied();
+        assert_eq!(applied["reference_point"], ["unknown"]);
+        assert_eq!(applied["yaw"], ["counter_clockwise", "clockwise"]);
+        assert_eq!(
+            CpmCandidates::of(&declared, false).applied()["reference_point"],
+            ["trust"]
+        );
     }
 }

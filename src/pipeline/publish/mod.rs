@@ -462,13 +462,13 @@ fn source_record(
 ) -> SourceRecord {
     let station_id = u32::try_from(key.source).unwrap_or(u32::MAX);
     let object_id = u16::try_from(key.object).ok();
+    // A CPM v1 object's readings (a CAM has none, nor does a CPM v2 sender).
+    let candidates = object_id.and_then(|_| context.senders.candidates_of(station_id));
     SourceRecord {
         station_id,
         object_id,
-        pending_readings: match object_id {
-            Some(_) => context.senders.pending_readings(station_id),
-            None => Vec::new(),
-        },
+        readings: candidates.map(|c| c.applied()).unwrap_or_default(),
+        pending_readings: candidates.map(|c| c.pending()).unwrap_or_default(),
         station_type: class_of_station(e.sender_type),
         local: station_id == context.ego_station_id,
         suspect,

@@ -44,6 +44,9 @@ pub struct SourceRecord {
     pub local: bool,
     /// Whether its sender is suspect (its sets contradict its own tracks or other sources).
     pub suspect: bool,
+    /// The readings its set is measured under, per CPM v1 field (empty for a CAM or CPM v2
+    /// source): the one declared or decided, or every one still possible (`auto`).
+    pub readings: std::collections::BTreeMap<&'static str, Vec<&'static str>>,
     /// The CPM v1 fields its sender's readings are still undecided in (`auto`): its set covers
     /// every reading of them left.
     pub pending_readings: Vec<&'static str>,
