@@ -49,6 +49,7 @@ impl Pipeline {
         let candidates = if v1 {
             self.senders
                 .candidates(view.station_id, &readings, rsu, now_ms)
+                .to_measure()
         } else {
             CpmCandidates::of(&readings, rsu)
         };

@@ -200,6 +200,20 @@ impl CpmCandidates {
         ])
     }
 
+    /// The candidates to measure by: these, but only `unknown` for a reference point with
+    /// both policies left once no field is pending (testing `trust` further could only rule
+    /// it out, which leaves the sets as they are).
+    pub fn to_measure(&self) -> CpmCandidates {
+        if self.decided() && self.reference_point.contains(ReferencePointPolicy::Unknown) {
+            CpmCandidates {
+                reference_point: ReadingSet::of(Reading::Declared(ReferencePointPolicy::Unknown)),
+                ..*self
+            }
+        } else {
+            *self
+        }
+    }
+
     /// Whether no field is pending.
     pub fn decided(&self) -> bool {
         self.pending().is_empty()
@@ -582,6 +596,17 @@ mod tests {
             reference_point: Reading::Declared(ReferencePointPolicy::Trust),
         };
         assert!(CpmCandidates::of(&declared, false).decided());
+        let settled = CpmCandidates {
+            reference_point: ReadingSet::all(),
+            ..CpmCandidates::of(&declared, false)
+        };
+        assert_eq!(settled.combinations(Default::default()).len(), 2);
+        assert_eq!(
+            settled.to_measure().combinations(Default::default()).len(),
+            1
+        );
+        let undecided = CpmCandidates::of(&SenderReadings::default(), true);
+        assert_eq!(undecided.to_measure(), undecided);
         let applied = CpmCandidates::of(&SenderReadings::default(), true).applied();
         assert_eq!(applied["reference_point"], ["unknown"]);
         assert_eq!(applied["yaw"], ["counter_clockwise", "clockwise"]);
