@@ -53,9 +53,11 @@ impl Pipeline {
         } else {
             CpmCandidates::of(&readings, rsu)
         };
+        let test = v1 && self.senders.test_due(view.station_id, now_ms);
         let read_as = ReadAs {
             readings,
             candidates,
+            test,
         };
         for object in &view.objects {
             let tracked = self.track_object(
@@ -122,7 +124,7 @@ impl Pipeline {
             .map_err(|e| DropReason::of_object(&e))?;
         let class = class_of_object(object);
         let time_s = (generated_ms + read.cover.time_offset_s * 1000.0) / 1000.0;
-        if !read.readings.is_empty() {
+        if read_as.test && !read.readings.is_empty() {
             self.test_readings(station_id, &class, object, &read, time_s, now_ms);
         }
         let observation = read.cover;
@@ -148,8 +150,10 @@ impl Pipeline {
     }
 }
 
-/// How one CPM's sender is read: its configured readings and the ones still possible.
+/// How one CPM's sender is read: its configured readings, the ones still possible, and
+/// whether its objects test them.
 struct ReadAs {
     readings: SenderReadings,
     candidates: CpmCandidates,
+    test: bool,
 }

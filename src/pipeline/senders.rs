@@ -22,6 +22,8 @@ use v2xgw_frames::{
 const MAX_SENDERS: usize = 4096;
 /// A sender not heard for this long is forgotten (pseudonyms change), ms.
 const FORGET_AFTER_MS: f64 = 300_000.0;
+/// A CPM v1 sender's readings are tested on one of its messages at most this often, ms.
+pub const TEST_EVERY_MS: f64 = 150.0;
 /// A sender still suspect is reported again at most this often, ms.
 const WARN_EVERY_MS: f64 = 10_000.0;
 
@@ -191,6 +193,8 @@ struct Trial {
     rsu: bool,
     trial: ConventionTrial,
     decided_its_ms: BTreeMap<&'static str, f64>,
+    /// Receive time of the latest message whose objects were tested, ms.
+    tested_ms: Option<f64>,
 }
 
 impl Trial {
@@ -327,12 +331,34 @@ impl Senders {
                 rsu,
                 trial: ConventionTrial::new(readings, rsu),
                 decided_its_ms: BTreeMap::new(),
+                tested_ms: None,
             });
         }
         health.readings.as_ref().map_or_else(
             || CpmCandidates::of(readings, rsu),
             |t| t.trial.candidates(),
         )
+    }
+
+    /// Whether the objects of `station_id`'s message received at `now_ms` are to be tested:
+    /// one message in every [`TEST_EVERY_MS`] (each test predicts every track near), and only
+    /// while some field is pending.
+    pub fn test_due(&mut self, station_id: u32, now_ms: f64) -> bool {
+        let Some(trial) = self
+            .health
+            .get_mut(&station_id)
+            .and_then(|h| h.readings.as_mut())
+        else {
+            return false;
+        };
+        let due = !trial.trial.candidates().decided()
+            && trial
+                .tested_ms
+                .is_none_or(|t| now_ms - t >= TEST_EVERY_MS || now_ms < t);
+        if due {
+            trial.tested_ms = Some(now_ms);
+        }
+        due
     }
 
     /// Counts one report's tests of `station_id`'s readings (see

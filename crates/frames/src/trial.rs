@@ -15,7 +15,8 @@
 //!   it goes, within [`SLIP_RAD`] (the estimator's motion model assumes as much: a heading
 //!   that misses the course breaks the track as surely). This tells yaw readings apart, and
 //!   velocity readings where they turn the course.
-//! - Shape ([`self_test`]): a vehicle is longer than it is wide.
+//! - Shape ([`self_test`]): a vehicle is longer than it is wide (where it is at least
+//!   [`VEHICLE_MIN_LENGTH_M`] long under the other reading).
 //! - Other sources (the pipeline's): a combination whose set meets none of the other
 //!   sources' road users of the class near it, where another combination meets one, fails.
 //!   This tells velocity readings apart on the objects others see too (a parked car read as
@@ -53,6 +54,10 @@ pub const RULED_OUT_AFTER: u32 = 3;
 pub const COURSE_MIN_SPEED_MPS: f64 = 3.0;
 /// Largest angle between a moving vehicle's heading and its course, rad (15 deg).
 pub const SLIP_RAD: f64 = 15.0 * PI / 180.0;
+/// Least length (m) a vehicle's box has: a reading that makes a vehicle wider than long fails
+/// only where the other reading's length, its width here, reaches it (a stack reporting the
+/// visible part of a car seen from behind may report it shorter than wide).
+pub const VEHICLE_MIN_LENGTH_M: f64 = 2.5;
 /// A set of readings of one field (a subset of `T::ALL`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ReadingSet<T> {
@@ -472,7 +477,9 @@ pub fn self_test(readings: &[ReadAs], vehicle: bool) -> Vec<(CpmConventions, boo
                     .intersect(&course)
                     .is_none()
             });
-            let wider_than_long = o.footprint.width.lo_m > o.footprint.length.hi_m;
+            let width = o.footprint.width;
+            let wider_than_long =
+                width.lo_m > o.footprint.length.hi_m && width.lo_m >= VEHICLE_MIN_LENGTH_M;
             (
                 read.conventions,
                 vehicle && (heads_off_course || wider_than_long),

@@ -879,4 +879,21 @@ fn a_car_driving_across_the_sender_fails_the_yaw_and_dimension_readings_it_does_
     assert!(!failed(
         &|c| written(c) && c.velocity == VelocityConvention::GroundBody
     ));
+    // The visible part of a car seen from behind, 1.8 m wide and 1.2 m long, written width
+    // first: as (length, width) it would be 1.8 m long, too short to call the reading wrong.
+    let rear = ObjectView {
+        width_m: Some(measured(1.8, 0.1)),
+        length_m: Some(measured(1.2, 0.1)),
+        ..o
+    };
+    let read = read_object(&rear, &s, &candidates, time, StripAxes::Sender).unwrap();
+    let as_written = |c: &CpmConventions| {
+        c.yaw == YawConvention::Clockwise
+            && c.dimensions == DimensionOrder::WidthLength
+            && c.velocity == VelocityConvention::GroundBody
+    };
+    assert!(self_test(&read.readings, true)
+        .into_iter()
+        .filter(|(c, _)| as_written(c))
+        .all(|(_, failed)| !failed));
 }
