@@ -6,5 +6,6 @@
 
 pub mod config;
 pub mod daemon;
+pub mod evaluate;
 pub mod outputs;
 pub mod pipeline;

@@ -3,6 +3,7 @@
 mod check_config;
 mod decode;
 mod encode;
+mod evaluate;
 mod replay;
 mod run;
 mod simulate;
@@ -37,6 +38,8 @@ enum Command {
     CheckConfig(check_config::Args),
     /// Run a scenario file: write the C2P capture of its CAMs and CPMs and its ground truth.
     Simulate(simulate::Args),
+    /// Evaluate a replay's published road users against a scenario's ground truth, per actor.
+    Evaluate(evaluate::Args),
 }
 
 impl Cli {
@@ -50,6 +53,7 @@ impl Cli {
             Command::Run(args) => run::run(&args),
             Command::Status(args) => status::run(&args),
             Command::Simulate(args) => simulate::run(&args),
+            Command::Evaluate(args) => evaluate::run(&args),
         };
         match result {
             Ok(true) => ExitCode::SUCCESS,

@@ -45,6 +45,21 @@ pub struct Stats {
 }
 
 impl Stats {
+    /// Objects of the road user checked.
+    pub fn objects(&self) -> usize {
+        self.n
+    }
+
+    /// Root mean square distance of the state sets' centres from the true centre, m.
+    pub fn centre_rmse_m(&self) -> f64 {
+        (self.squared / self.n as f64).sqrt()
+    }
+
+    /// Mean published occupancy area (the output's `area_m2`), m^2.
+    pub fn mean_area_m2(&self) -> f64 {
+        self.area / self.n as f64
+    }
+
     fn add(&mut self, de: f64, dn: f64, area: f64, footprint: f64, sources: usize) {
         self.n += 1;
         self.squared += de * de + dn * dn;

@@ -1,0 +1,54 @@
+//! `v2xgw evaluate --truth TRUTH FUSED [--json]`: the published road users of a replay (its
+//! NDJSON output) against the scenario's ground truth, per actor (see `v2xgw::evaluate`).
+
+use std::io::BufRead;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use v2xgw::evaluate::{evaluate, PublishedObject};
+
+/// Arguments of `v2xgw evaluate`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The ground truth (NDJSON, docs/truth-format.md), as `v2xgw simulate` writes it.
+    #[arg(long)]
+    truth: PathBuf,
+    /// The published road users (`v2xgw replay` NDJSON output; `-` for standard input).
+    fused: PathBuf,
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Prints the evaluation; succeeds when every published object was read.
+pub fn run(args: &Args) -> anyhow::Result<bool> {
+    let truth_name = args.truth.display().to_string();
+    let file = std::fs::File::open(&args.truth).with_context(|| format!("opening {truth_name}"))?;
+    let truth = v2xgw_sim::truth::read_ndjson(std::io::BufReader::new(file))
+        .with_context(|| format!("reading {truth_name}"))?;
+    let fused_name = args.fused.display().to_string();
+    let reader: Box<dyn BufRead> = if fused_name == "-" {
+        Box::new(std::io::stdin().lock())
+    } else {
+        let file =
+            std::fs::File::open(&args.fused).with_context(|| format!("opening {fused_name}"))?;
+        Box::new(std::io::BufReader::new(file))
+    };
+    let mut published = Vec::new();
+    for (index, line) in reader.lines().enumerate() {
+        let line = line.with_context(|| format!("reading {fused_name}"))?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let object: PublishedObject = serde_json::from_str(&line)
+            .with_context(|| format!("{fused_name}:{}: not a published object", index + 1))?;
+        published.push(object);
+    }
+    let evaluation = evaluate(&truth, &published);
+    if args.json {
+        println!("{}", serde_json::to_string(&evaluation)?);
+    } else {
+        print!("{}", evaluation.table());
+    }
+    Ok(true)
+}

@@ -1,0 +1,376 @@
+//! Published road users against a ground truth (`docs/truth-format.md`): per true actor, how
+//! often it was published, whether its sets held the truth, how large and how far off they
+//! were, and when the ego first had it, the numbers of the paper's Table I
+//! (`v2xgw evaluate`).
+//!
+//! A published object is matched to the actor its first source reports (the truth names the
+//! road user of every CAM and CPM object); one whose sources report different actors is
+//! counted as mixed. Only objects published at a truth step's instant are evaluated (a final
+//! flush between steps has no truth).
+
+use std::collections::BTreeMap;
+
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+use v2xgw_estimator::Zonotope;
+use v2xgw_frames::yaw_rad_from_heading_deg;
+use v2xgw_sim::truth::{TruthRoadUser, TruthStep};
+
+/// A published set as the output writes it: centre, generators (columns) and, in 2-D, its
+/// vertices.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct PublishedSet {
+    /// Centre.
+    pub centre: Vec<f64>,
+    /// Generators, one array per generator.
+    pub generators: Vec<Vec<f64>>,
+    /// Vertices of the (position) polygon, counter-clockwise, m: `position_vertices` of a
+    /// state set, `vertices` of an occupancy set.
+    #[serde(alias = "position_vertices")]
+    pub vertices: Vec<[f64; 2]>,
+}
+
+impl PublishedSet {
+    /// The set as a zonotope, `None` if malformed (generators of the wrong length).
+    fn zonotope(&self) -> Option<Zonotope> {
+        let n = self.centre.len();
+        if self.generators.iter().any(|g| g.len() != n) {
+            return None;
+        }
+        let g = DMatrix::from_fn(n, self.generators.len(), |i, j| self.generators[j][i]);
+        Zonotope::new(DVector::from_column_slice(&self.centre), g).ok()
+    }
+
+    /// The area of its polygon, m^2 (the shoelace formula over its vertices).
+    fn area_m2(&self) -> f64 {
+        let v = &self.vertices;
+        let twice: f64 = (0..v.len())
+            .map(|i| {
+                let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                a[0] * b[1] - b[0] * a[1]
+            })
+            .sum();
+        0.5 * twice.abs()
+    }
+
+    /// How far `p` lies outside its polygon, m (0 inside or on it).
+    fn distance_m(&self, p: [f64; 2]) -> f64 {
+        let v = &self.vertices;
+        if v.is_empty() {
+            return f64::INFINITY;
+        }
+        let inside = v.len() >= 3
+            && (0..v.len()).all(|i| {
+                let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) >= -1e-9
+            });
+        if inside {
+            return 0.0;
+        }
+        (0..v.len())
+            .map(|i| segment_distance(p, v[i], v[(i + 1) % v.len()]))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Distance from `p` to the segment `a`-`b`.
+fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let length2 = dx * dx + dy * dy;
+    let t = if length2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    ((p[0] - a[0] - t * dx).powi(2) + (p[1] - a[1] - t * dy).powi(2)).sqrt()
+}
+
+/// One source of a published object, as far as evaluation needs it.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct PublishedSource {
+    /// Sending station.
+    pub station_id: u32,
+    /// The sender's object id; `None` for the station's own report.
+    pub object_id: Option<u16>,
+    /// Whether it is the ego's own perception.
+    pub local: bool,
+}
+
+/// A published road user, as far as evaluation needs it (one NDJSON line of the output).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct PublishedObject {
+    /// Its fused id.
+    pub fused_id: u64,
+    /// Publication instant, TimestampIts ms.
+    pub time_its_ms: f64,
+    /// State set [east, north, speed] in ENU.
+    pub state_enu: PublishedSet,
+    /// Occupancy set in ENU.
+    pub occupancy_enu: PublishedSet,
+    /// Its sources.
+    pub sources: Vec<PublishedSource>,
+}
+
+/// One actor's figures.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ActorReport {
+    /// The actor's name in the truth.
+    pub actor: String,
+    /// Truth steps at which it was published (under any number of ids).
+    pub steps: usize,
+    /// Published objects of it (more than `steps` when it had duplicates).
+    pub objects: usize,
+    /// Of those, whose state set holds its true [east, north, speed].
+    pub state_contained: usize,
+    /// Of those, whose occupancy set holds its true footprint's four corners.
+    pub occupancy_contained: usize,
+    /// The largest distance of its true centre or a footprint corner outside the state
+    /// set's position polygon or the occupancy polygon, m (0 without a miss).
+    pub worst_miss_m: f64,
+    /// The largest distance of its true speed outside the state set's speed range, m/s.
+    pub worst_speed_miss_mps: f64,
+    /// Root mean square distance of the state set's centre from its true centre, m.
+    pub centre_rmse_m: f64,
+    /// Mean occupancy area, m^2.
+    pub mean_area_m2: f64,
+    /// Largest occupancy area, m^2.
+    pub max_area_m2: f64,
+    /// Its true footprint's area, m^2.
+    pub footprint_m2: f64,
+    /// Mean occupancy area over the footprint's.
+    pub area_ratio: f64,
+    /// Steps at which it was published under more than one fused id.
+    pub duplicate_steps: usize,
+    /// Times its fused id changed from one published step to the next (the first id of a
+    /// step counts).
+    pub id_switches: usize,
+    /// Time of its first publication after the first truth step, s.
+    pub first_published_s: Option<f64>,
+    /// Time of its first publication with a source of the ego's own perception, s.
+    pub first_local_s: Option<f64>,
+}
+
+/// What an evaluation found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Evaluation {
+    /// Per actor, in the truth's order (actors never published included).
+    pub actors: Vec<ActorReport>,
+    /// Published objects whose sources report different actors.
+    pub mixed: usize,
+    /// Published objects at truth instants whose first source the truth does not name.
+    pub unmatched: usize,
+}
+
+/// Running sums for one actor.
+#[derive(Default)]
+struct Sums {
+    objects: usize,
+    state_contained: usize,
+    occupancy_contained: usize,
+    worst_miss_m: f64,
+    worst_speed_miss_mps: f64,
+    squared_m2: f64,
+    area_m2: f64,
+    max_area_m2: f64,
+    /// Fused ids per truth step index.
+    ids: BTreeMap<usize, Vec<u64>>,
+    first_s: Option<f64>,
+    first_local_s: Option<f64>,
+}
+
+/// The four corners of a road user's true footprint, east/north.
+fn corners(user: &TruthRoadUser) -> [[f64; 2]; 4] {
+    let (s, c) = yaw_rad_from_heading_deg(user.heading_deg).sin_cos();
+    let (l, w) = (user.length_m / 2.0, user.width_m / 2.0);
+    [(1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0)].map(|(a, b)| {
+        [
+            user.east_m + a * l * c - b * w * s,
+            user.north_m + a * l * s + b * w * c,
+        ]
+    })
+}
+
+/// Evaluates `published` against `truth`.
+pub fn evaluate(truth: &[TruthStep], published: &[PublishedObject]) -> Evaluation {
+    let step_at: BTreeMap<u64, usize> = truth
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.timestamp_its_ms, i))
+        .collect();
+    let start_ms = truth.first().map_or(0.0, |s| s.timestamp_its_ms as f64);
+    let mut sums: BTreeMap<String, Sums> = BTreeMap::new();
+    let (mut mixed, mut unmatched) = (0, 0);
+    for object in published {
+        let Some(&index) = step_at.get(&(object.time_its_ms as u64)) else {
+            continue;
+        };
+        let step = &truth[index];
+        let users: Vec<Option<&TruthRoadUser>> = object
+            .sources
+            .iter()
+            .map(|s| step.reported_road_user(s.station_id, s.object_id))
+            .collect();
+        let Some(Some(user)) = users.first().copied() else {
+            unmatched += 1;
+            continue;
+        };
+        if users.iter().any(|u| u.is_none_or(|u| u.name != user.name)) {
+            mixed += 1;
+        }
+        let sum = sums.entry(user.name.clone()).or_default();
+        sum.objects += 1;
+        let centre = [user.east_m, user.north_m];
+        let truth_state = DVector::from_vec(vec![user.east_m, user.north_m, user.speed_mps]);
+        let state = object.state_enu.zonotope();
+        if let Some(z) = &state {
+            if z.contains(&truth_state).unwrap_or(false) {
+                sum.state_contained += 1;
+            }
+            let hull = z.interval_hull();
+            if let (Some(lo), Some(hi)) = (hull.lo.get(2), hull.hi.get(2)) {
+                let miss = (lo - user.speed_mps).max(user.speed_mps - hi).max(0.0);
+                sum.worst_speed_miss_mps = sum.worst_speed_miss_mps.max(miss);
+            }
+        }
+        let occupancy = object.occupancy_enu.zonotope();
+        let footprint = corners(user);
+        let holds = |z: &Zonotope| {
+            footprint
+                .iter()
+                .all(|p| z.contains(&DVector::from_row_slice(p)).unwrap_or(false))
+        };
+        if occupancy.is_some_and(|z| holds(&z)) {
+            sum.occupancy_contained += 1;
+        }
+        let miss = footprint
+            .iter()
+            .map(|p| object.occupancy_enu.distance_m(*p))
+            .fold(object.state_enu.distance_m(centre), f64::max);
+        sum.worst_miss_m = sum.worst_miss_m.max(miss);
+        let (de, dn) = (
+            object.state_enu.centre.first().copied().unwrap_or(f64::NAN) - user.east_m,
+            object.state_enu.centre.get(1).copied().unwrap_or(f64::NAN) - user.north_m,
+        );
+        sum.squared_m2 += de * de + dn * dn;
+        let area = object.occupancy_enu.area_m2();
+        sum.area_m2 += area;
+        sum.max_area_m2 = sum.max_area_m2.max(area);
+        sum.ids.entry(index).or_default().push(object.fused_id);
+        let t_s = (object.time_its_ms - start_ms) / 1000.0;
+        sum.first_s.get_or_insert(t_s);
+        if object.sources.iter().any(|s| s.local) {
+            sum.first_local_s.get_or_insert(t_s);
+        }
+    }
+    let actors = truth
+        .first()
+        .map(|s| s.road_users.as_slice())
+        .unwrap_or_default()
+        .iter()
+        .map(|user| report(user, sums.remove(&user.name).unwrap_or_default()))
+        .collect();
+    Evaluation {
+        actors,
+        mixed,
+        unmatched,
+    }
+}
+
+/// The figures of `user` from its sums.
+fn report(user: &TruthRoadUser, sum: Sums) -> ActorReport {
+    let n = sum.objects.max(1) as f64;
+    let footprint_m2 = user.length_m * user.width_m;
+    let mut last_id = None;
+    let mut id_switches = 0;
+    for ids in sum.ids.values() {
+        if last_id.is_some_and(|id| id != ids[0]) {
+            id_switches += 1;
+        }
+        last_id = Some(ids[0]);
+    }
+    ActorReport {
+        actor: user.name.clone(),
+        steps: sum.ids.len(),
+        objects: sum.objects,
+        state_contained: sum.state_contained,
+        occupancy_contained: sum.occupancy_contained,
+        worst_miss_m: sum.worst_miss_m,
+        worst_speed_miss_mps: sum.worst_speed_miss_mps,
+        centre_rmse_m: (sum.squared_m2 / n).sqrt(),
+        mean_area_m2: sum.area_m2 / n,
+        max_area_m2: sum.max_area_m2,
+        footprint_m2,
+        area_ratio: sum.area_m2 / n / footprint_m2,
+        duplicate_steps: sum.ids.values().filter(|ids| ids.len() > 1).count(),
+        id_switches,
+        first_published_s: sum.first_s,
+        first_local_s: sum.first_local_s,
+    }
+}
+
+impl Evaluation {
+    /// The figures as a Markdown table, one row per actor.
+    pub fn table(&self) -> String {
+        let mut out = String::from(
+            "| actor | steps | state in set | footprint in occupancy | worst miss m | worst speed \
+             miss m/s | centre RMSE m | mean area m^2 | max area m^2 | area / footprint | \
+             duplicate steps | id switches | first published s | first local s |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        );
+        let seconds = |t: Option<f64>| t.map_or_else(|| "-".to_owned(), |t| format!("{t:.1}"));
+        for a in &self.actors {
+            out.push_str(&format!(
+                "| {} | {} | {}/{} | {}/{} | {:.2} | {:.2} | {:.2} | {:.1} | {:.1} | {:.1} | {} | {} \
+                 | {} | {} |\n",
+                a.actor,
+                a.steps,
+                a.state_contained,
+                a.objects,
+                a.occupancy_contained,
+                a.objects,
+                a.worst_miss_m,
+                a.worst_speed_miss_mps,
+                a.centre_rmse_m,
+                a.mean_area_m2,
+                a.max_area_m2,
+                a.area_ratio,
+                a.duplicate_steps,
+                a.id_switches,
+                seconds(a.first_published_s),
+                seconds(a.first_local_s),
+            ));
+        }
+        out.push_str(&format!(
+            "\n{} mixed objects (sources reporting different actors), {} unmatched\n",
+            self.mixed, self.unmatched
+        ));
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(half: f64) -> PublishedSet {
+        PublishedSet {
+            centre: vec![0.0, 0.0],
+            generators: vec![vec![half, 0.0], vec![0.0, half]],
+            vertices: vec![[-half, -half], [half, -half], [half, half], [-half, half]],
+        }
+    }
+
+    #[test]
+    fn polygon_area_and_distance_by_plain_geometry() {
+        let s = square(1.0);
+        assert!((s.area_m2() - 4.0).abs() < 1e-12);
+        assert_eq!(s.distance_m([0.5, -0.5]), 0.0);
+        assert!((s.distance_m([3.0, 0.0]) - 2.0).abs() < 1e-12);
+        assert!((s.distance_m([4.0, 5.0]) - 5.0).abs() < 1e-12);
+        assert!(s
+            .zonotope()
+            .unwrap()
+            .contains(&DVector::from_vec(vec![1.0, 1.0]))
+            .unwrap());
+    }
+}

@@ -1,0 +1,142 @@
+//! `v2xgw evaluate` against the independent check of `tests/common/truth_check.rs` (zonotope
+//! containment from the parsed NDJSON, areas as published): the bundled occluded crossing,
+//! replayed and evaluated, gives per actor the same objects, containment, centre error, mean
+//! area (evaluate's from the polygon's vertices) and duplicates; and the occluded pedestrian
+//! is in the ego's picture from the first step although its own sensors never see it.
+
+mod common;
+
+use common::truth_check::check_replay;
+use common::{replay, repo, v2xgw};
+use serde_json::Value;
+
+const CAPTURE: &str = "fixtures/scenario/occluded_crossing.pcap";
+const TRUTH: &str = "fixtures/scenario/occluded_crossing.truth.ndjson";
+const CONFIG: &str = "config/v2xgw.toml";
+
+/// `v2xgw evaluate --json` of `capture` replayed with `config`, against `truth`.
+fn evaluated(capture: &str, truth: &str, config: &str, name: &str) -> Value {
+    let output = replay(capture, config);
+    assert!(output.status.success(), "{}", output.stderr);
+    let fused = std::env::temp_dir().join(format!(
+        "v2xgw-evaluate-{name}-{}.ndjson",
+        std::process::id()
+    ));
+    std::fs::write(&fused, &output.stdout).expect("write fused");
+    let fused = fused.to_str().expect("utf-8").to_owned();
+    let evaluated = v2xgw(&["evaluate", "--truth", truth, &fused, "--json"]);
+    assert!(evaluated.status.success(), "{}", evaluated.stderr);
+    let table = v2xgw(&["evaluate", "--truth", truth, &fused]);
+    println!("{}", table.stdout);
+    std::fs::remove_file(&fused).ok();
+    serde_json::from_str(evaluated.stdout.trim()).expect("JSON")
+}
+
+#[test]
+fn evaluate_agrees_with_the_independent_check_on_the_occluded_crossing() {
+    let checked = check_replay(CAPTURE, TRUTH, CONFIG);
+    checked.assert_sound();
+    let evaluation = evaluated(
+        &repo(CAPTURE).display().to_string(),
+        &repo(TRUTH).display().to_string(),
+        CONFIG,
+        "crossing",
+    );
+    assert_eq!(evaluation["mixed"], 0);
+    assert_eq!(evaluation["unmatched"], 0);
+    let actors = evaluation["actors"].as_array().expect("actors");
+    let names: Vec<&str> = actors
+        .iter()
+        .map(|a| a["actor"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["ev", "pv", "pedestrian", "sv"]);
+    let mut duplicates = 0;
+    // The ego's own track is never published.
+    assert_eq!(actors[0]["objects"], 0);
+    for actor in &actors[1..] {
+        let name = actor["actor"].as_str().unwrap();
+        let stats = &checked.stats[name];
+        let objects = actor["objects"].as_u64().unwrap() as usize;
+        assert_eq!(objects, stats.objects(), "{name}");
+        assert_eq!(actor["state_contained"], objects, "{name}");
+        assert_eq!(actor["occupancy_contained"], objects, "{name}");
+        assert_eq!(actor["worst_miss_m"], 0.0, "{name}");
+        assert_eq!(actor["worst_speed_miss_mps"], 0.0, "{name}");
+        let rmse = actor["centre_rmse_m"].as_f64().unwrap();
+        assert!(
+            (rmse - stats.centre_rmse_m()).abs() < 1e-9,
+            "{name}: {rmse}"
+        );
+        let area = actor["mean_area_m2"].as_f64().unwrap();
+        assert!(
+            (area - stats.mean_area_m2()).abs() < 1e-6 * stats.mean_area_m2(),
+            "{name}: {area} vs {}",
+            stats.mean_area_m2()
+        );
+        let ids = &checked.ids[name];
+        let switches = ids.windows(2).filter(|w| w[0] != w[1]).count();
+        if actor["duplicate_steps"] == 0 {
+            assert_eq!(actor["id_switches"], switches, "{name}");
+        }
+        duplicates += actor["duplicate_steps"].as_u64().unwrap() as usize;
+    }
+    assert_eq!(duplicates, checked.duplicates.len());
+    // The pedestrian, hidden from the ego by the parked car, is in the fused picture from the
+    // first step through V2X, and never through the ego's own sensors.
+    // (The first publication follows the first step's messages: 0.1 s.)
+    let first = actors[1]["first_published_s"].as_f64().unwrap();
+    assert!(first <= 0.1, "{first}");
+    let pedestrian = &actors[2];
+    assert_eq!(pedestrian["first_published_s"], first);
+    assert!(pedestrian["first_local_s"].is_null());
+    assert_eq!(
+        actors[1]["first_local_s"], first,
+        "the ego sees the parked car itself"
+    );
+}
+
+#[test]
+fn evaluate_reports_the_misses_of_a_misread_sender() {
+    // The side vehicle writes ground velocities in east/north axes; declared relative, its
+    // parked car moves at its own speed: sets miss, and evaluate says by how far.
+    let scenario =
+        std::fs::read_to_string(repo("config/scenarios/occluded_crossing.toml")).expect("scenario");
+    let at = scenario
+        .find("\n# RSU on a pole")
+        .expect("the RSU after the SV");
+    let scenario = format!(
+        "{}\n[stations.writes]\nvelocity = \"ground_east_north\"\n{}",
+        &scenario[..at],
+        &scenario[at..]
+    );
+    let simulated = common::truth_check::Simulated::new("evaluate-misread", &scenario);
+    let config = simulated.config(
+        "relative.toml",
+        &format!(
+            "{}\n[cpm_conventions.1003]\nvelocity = \"relative\"\n",
+            std::fs::read_to_string(repo(CONFIG)).expect("config")
+        ),
+    );
+    let checked = simulated.check(&config);
+    assert!(
+        !checked.misses.is_empty(),
+        "the misread sender missed nothing"
+    );
+    let evaluation = evaluated(&simulated.pcap, &simulated.truth, &config, "misread");
+    let actors = evaluation["actors"].as_array().expect("actors");
+    let missed: usize = actors
+        .iter()
+        .map(|a| (a["objects"].as_u64().unwrap() - a["state_contained"].as_u64().unwrap()) as usize)
+        .sum();
+    let worst = |key: &str| {
+        actors
+            .iter()
+            .map(|a| a[key].as_f64().unwrap())
+            .fold(0.0, f64::max)
+    };
+    let (worst_m, worst_mps) = (worst("worst_miss_m"), worst("worst_speed_miss_mps"));
+    println!(
+        "misread: {missed} state sets miss, the worst by {worst_m:.2} m and {worst_mps:.2} m/s"
+    );
+    assert!(missed > 0 && worst_m + worst_mps > 0.0);
+}
