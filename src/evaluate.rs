@@ -13,7 +13,6 @@ use std::collections::BTreeMap;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use v2xgw_estimator::Zonotope;
-use v2xgw_frames::yaw_rad_from_heading_deg;
 use v2xgw_sim::truth::{TruthRoadUser, TruthStep};
 
 /// A published set as the output writes it: centre, generators (columns) and, in 2-D, its
@@ -178,18 +177,6 @@ struct Sums {
     first_local_s: Option<f64>,
 }
 
-/// The four corners of a road user's true footprint, east/north.
-fn corners(user: &TruthRoadUser) -> [[f64; 2]; 4] {
-    let (s, c) = yaw_rad_from_heading_deg(user.heading_deg).sin_cos();
-    let (l, w) = (user.length_m / 2.0, user.width_m / 2.0);
-    [(1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0)].map(|(a, b)| {
-        [
-            user.east_m + a * l * c - b * w * s,
-            user.north_m + a * l * s + b * w * c,
-        ]
-    })
-}
-
 /// Evaluates `published` against `truth`.
 pub fn evaluate(truth: &[TruthStep], published: &[PublishedObject]) -> Evaluation {
     let step_at: BTreeMap<u64, usize> = truth
@@ -233,7 +220,7 @@ pub fn evaluate(truth: &[TruthStep], published: &[PublishedObject]) -> Evaluatio
             }
         }
         let occupancy = object.occupancy_enu.zonotope();
-        let footprint = corners(user);
+        let footprint = user.corners();
         let holds = |z: &Zonotope| {
             footprint
                 .iter()

@@ -109,8 +109,6 @@ pub fn zonotope(set: &Value) -> Zonotope {
 pub trait TruthGeometry {
     /// The true state [east_m, north_m, speed_mps].
     fn state(&self) -> DVector<f64>;
-    /// The four corners of the true footprint, [east_m, north_m].
-    fn corners(&self) -> Vec<DVector<f64>>;
     /// `p` ([east_m, north_m, ...]) in this road user's frame: x forward, y left, origin at its
     /// box centre; further coordinates unchanged.
     fn to_ego(&self, p: &DVector<f64>) -> DVector<f64>;
@@ -119,20 +117,6 @@ pub trait TruthGeometry {
 impl TruthGeometry for TruthRoadUser {
     fn state(&self) -> DVector<f64> {
         DVector::from_vec(vec![self.east_m, self.north_m, self.speed_mps])
-    }
-
-    fn corners(&self) -> Vec<DVector<f64>> {
-        let (s, c) = yaw_rad_from_heading_deg(self.heading_deg).sin_cos();
-        let (l, w) = (self.length_m / 2.0, self.width_m / 2.0);
-        [(1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0)]
-            .iter()
-            .map(|(a, b)| {
-                DVector::from_vec(vec![
-                    self.east_m + a * l * c - b * w * s,
-                    self.north_m + a * l * s + b * w * c,
-                ])
-            })
-            .collect()
     }
 
     fn to_ego(&self, p: &DVector<f64>) -> DVector<f64> {

@@ -6,6 +6,7 @@
 
 use std::collections::BTreeMap;
 
+use nalgebra::DVector;
 use serde_json::Value;
 use v2xgw_codec::MessageType;
 use v2xgw_sim::truth::TruthRoadUser;
@@ -132,7 +133,7 @@ pub fn check_replay(capture: &str, truth: &str, config: &str) -> Checked {
         }
         let occupancy = zonotope(&object["occupancy_enu"]);
         let occupancy_ego = zonotope(&object["occupancy_ego"]);
-        for corner in user.corners() {
+        for corner in user.corners().map(|p| DVector::from_row_slice(&p)) {
             if !occupancy.contains(&corner).expect("2-D") {
                 miss("a footprint corner outside the occupancy set");
             }

@@ -48,6 +48,21 @@ pub struct TruthRoadUser {
     pub width_m: f64,
 }
 
+impl TruthRoadUser {
+    /// The four corners of its box, [east_m, north_m]: front left, front right, rear right,
+    /// rear left.
+    pub fn corners(&self) -> [[f64; 2]; 4] {
+        let (s, c) = v2xgw_frames::yaw_rad_from_heading_deg(self.heading_deg).sin_cos();
+        let (l, w) = (self.length_m / 2.0, self.width_m / 2.0);
+        [(1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0)].map(|(a, b)| {
+            [
+                self.east_m + a * l * c - b * w * s,
+                self.north_m + a * l * s + b * w * c,
+            ]
+        })
+    }
+}
+
 /// Which road user a CPM's perceived object is.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct TruthObject {
