@@ -84,6 +84,15 @@ fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     ((p[0] - a[0] - t * dx).powi(2) + (p[1] - a[1] - t * dy).powi(2)).sqrt()
 }
 
+/// A source's own sets (`[outputs] per_source_sets`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct PublishedSourceSets {
+    /// Its track's state set.
+    pub state_enu: PublishedSet,
+    /// Its occupancy set.
+    pub occupancy_enu: PublishedSet,
+}
+
 /// One source of a published object, as far as evaluation needs it.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct PublishedSource {
@@ -93,6 +102,9 @@ pub struct PublishedSource {
     pub object_id: Option<u16>,
     /// Whether it is the ego's own perception.
     pub local: bool,
+    /// Its own sets, if the output carries them.
+    #[serde(default)]
+    pub sets: Option<PublishedSourceSets>,
 }
 
 /// A published road user, as far as evaluation needs it (one NDJSON line of the output).
@@ -110,11 +122,13 @@ pub struct PublishedObject {
     pub sources: Vec<PublishedSource>,
 }
 
-/// One actor's figures.
+/// The figures of one actor's estimates from one source (or fused).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ActorReport {
     /// The actor's name in the truth.
     pub actor: String,
+    /// Whose estimates: `fused`, `local` (the ego's own perception) or a sender's station id.
+    pub source: String,
     /// Truth steps at which it was published (under any number of ids).
     pub steps: usize,
     /// Published objects of it (more than `steps` when it had duplicates).
@@ -152,7 +166,8 @@ pub struct ActorReport {
 /// What an evaluation found.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Evaluation {
-    /// Per actor, in the truth's order (actors never published included).
+    /// Per actor in the truth's order (actors never published included): its fused row,
+    /// then a row per source whose sets the output carries.
     pub actors: Vec<ActorReport>,
     /// Published objects whose sources report different actors.
     pub mixed: usize,
@@ -160,7 +175,7 @@ pub struct Evaluation {
     pub unmatched: usize,
 }
 
-/// Running sums for one actor.
+/// Running sums for one actor's estimates from one source.
 #[derive(Default)]
 struct Sums {
     objects: usize,
@@ -177,7 +192,70 @@ struct Sums {
     first_local_s: Option<f64>,
 }
 
-/// Evaluates `published` against `truth`.
+/// The sets of one estimate of an actor at a step: the fused object's, or one source's.
+struct Estimate<'a> {
+    state: &'a PublishedSet,
+    occupancy: &'a PublishedSet,
+    fused_id: u64,
+    local: bool,
+}
+
+impl Sums {
+    /// Adds `estimate` of `user` at truth step `index`, `t_s` after the first.
+    fn add(&mut self, user: &TruthRoadUser, estimate: &Estimate<'_>, index: usize, t_s: f64) {
+        self.objects += 1;
+        let truth_state = DVector::from_vec(vec![user.east_m, user.north_m, user.speed_mps]);
+        if let Some(z) = estimate.state.zonotope() {
+            if z.contains(&truth_state).unwrap_or(false) {
+                self.state_contained += 1;
+            }
+            let hull = z.interval_hull();
+            if let (Some(lo), Some(hi)) = (hull.lo.get(2), hull.hi.get(2)) {
+                let miss = (lo - user.speed_mps).max(user.speed_mps - hi).max(0.0);
+                self.worst_speed_miss_mps = self.worst_speed_miss_mps.max(miss);
+            }
+        }
+        let footprint = user.corners();
+        let holds = |z: &Zonotope| {
+            footprint
+                .iter()
+                .all(|p| z.contains(&DVector::from_row_slice(p)).unwrap_or(false))
+        };
+        if estimate.occupancy.zonotope().is_some_and(|z| holds(&z)) {
+            self.occupancy_contained += 1;
+        }
+        let miss = footprint
+            .iter()
+            .map(|p| estimate.occupancy.distance_m(*p))
+            .fold(
+                estimate.state.distance_m([user.east_m, user.north_m]),
+                f64::max,
+            );
+        self.worst_miss_m = self.worst_miss_m.max(miss);
+        let centre = &estimate.state.centre;
+        let (de, dn) = (
+            centre.first().copied().unwrap_or(f64::NAN) - user.east_m,
+            centre.get(1).copied().unwrap_or(f64::NAN) - user.north_m,
+        );
+        self.squared_m2 += de * de + dn * dn;
+        let area = estimate.occupancy.area_m2();
+        self.area_m2 += area;
+        self.max_area_m2 = self.max_area_m2.max(area);
+        self.ids.entry(index).or_default().push(estimate.fused_id);
+        self.first_s.get_or_insert(t_s);
+        if estimate.local {
+            self.first_local_s.get_or_insert(t_s);
+        }
+    }
+}
+
+/// The row name of the fused estimates.
+pub const FUSED: &str = "fused";
+/// The row name of the ego's own perception.
+pub const LOCAL: &str = "local";
+
+/// Evaluates `published` against `truth`: per actor the fused estimates and, where the
+/// output carries them (`[outputs] per_source_sets`), each source's own.
 pub fn evaluate(truth: &[TruthStep], published: &[PublishedObject]) -> Evaluation {
     let step_at: BTreeMap<u64, usize> = truth
         .iter()
@@ -185,7 +263,7 @@ pub fn evaluate(truth: &[TruthStep], published: &[PublishedObject]) -> Evaluatio
         .map(|(i, s)| (s.timestamp_its_ms, i))
         .collect();
     let start_ms = truth.first().map_or(0.0, |s| s.timestamp_its_ms as f64);
-    let mut sums: BTreeMap<String, Sums> = BTreeMap::new();
+    let mut sums: BTreeMap<(String, String), Sums> = BTreeMap::new();
     let (mut mixed, mut unmatched) = (0, 0);
     for object in published {
         let Some(&index) = step_at.get(&(object.time_its_ms as u64)) else {
@@ -204,58 +282,55 @@ pub fn evaluate(truth: &[TruthStep], published: &[PublishedObject]) -> Evaluatio
         if users.iter().any(|u| u.is_none_or(|u| u.name != user.name)) {
             mixed += 1;
         }
-        let sum = sums.entry(user.name.clone()).or_default();
-        sum.objects += 1;
-        let centre = [user.east_m, user.north_m];
-        let truth_state = DVector::from_vec(vec![user.east_m, user.north_m, user.speed_mps]);
-        let state = object.state_enu.zonotope();
-        if let Some(z) = &state {
-            if z.contains(&truth_state).unwrap_or(false) {
-                sum.state_contained += 1;
-            }
-            let hull = z.interval_hull();
-            if let (Some(lo), Some(hi)) = (hull.lo.get(2), hull.hi.get(2)) {
-                let miss = (lo - user.speed_mps).max(user.speed_mps - hi).max(0.0);
-                sum.worst_speed_miss_mps = sum.worst_speed_miss_mps.max(miss);
-            }
-        }
-        let occupancy = object.occupancy_enu.zonotope();
-        let footprint = user.corners();
-        let holds = |z: &Zonotope| {
-            footprint
-                .iter()
-                .all(|p| z.contains(&DVector::from_row_slice(p)).unwrap_or(false))
-        };
-        if occupancy.is_some_and(|z| holds(&z)) {
-            sum.occupancy_contained += 1;
-        }
-        let miss = footprint
-            .iter()
-            .map(|p| object.occupancy_enu.distance_m(*p))
-            .fold(object.state_enu.distance_m(centre), f64::max);
-        sum.worst_miss_m = sum.worst_miss_m.max(miss);
-        let (de, dn) = (
-            object.state_enu.centre.first().copied().unwrap_or(f64::NAN) - user.east_m,
-            object.state_enu.centre.get(1).copied().unwrap_or(f64::NAN) - user.north_m,
-        );
-        sum.squared_m2 += de * de + dn * dn;
-        let area = object.occupancy_enu.area_m2();
-        sum.area_m2 += area;
-        sum.max_area_m2 = sum.max_area_m2.max(area);
-        sum.ids.entry(index).or_default().push(object.fused_id);
         let t_s = (object.time_its_ms - start_ms) / 1000.0;
-        sum.first_s.get_or_insert(t_s);
-        if object.sources.iter().any(|s| s.local) {
-            sum.first_local_s.get_or_insert(t_s);
+        let fused = Estimate {
+            state: &object.state_enu,
+            occupancy: &object.occupancy_enu,
+            fused_id: object.fused_id,
+            local: object.sources.iter().any(|s| s.local),
+        };
+        sums.entry((user.name.clone(), FUSED.to_owned()))
+            .or_default()
+            .add(user, &fused, index, t_s);
+        for (source, user) in object.sources.iter().zip(&users) {
+            let (Some(sets), Some(user)) = (&source.sets, user) else {
+                continue;
+            };
+            let row = if source.local {
+                LOCAL.to_owned()
+            } else {
+                source.station_id.to_string()
+            };
+            let estimate = Estimate {
+                state: &sets.state_enu,
+                occupancy: &sets.occupancy_enu,
+                fused_id: object.fused_id,
+                local: source.local,
+            };
+            sums.entry((user.name.clone(), row))
+                .or_default()
+                .add(user, &estimate, index, t_s);
         }
     }
-    let actors = truth
+    let mut actors = Vec::new();
+    for user in truth
         .first()
         .map(|s| s.road_users.as_slice())
         .unwrap_or_default()
-        .iter()
-        .map(|user| report(user, sums.remove(&user.name).unwrap_or_default()))
-        .collect();
+    {
+        let fused = sums
+            .remove(&(user.name.clone(), FUSED.to_owned()))
+            .unwrap_or_default();
+        actors.push(report(user, FUSED, fused));
+        let mut rows: Vec<(String, Sums)> = Vec::new();
+        while let Some(key) = sums.keys().find(|(name, _)| *name == user.name).cloned() {
+            let sum = sums.remove(&key).unwrap_or_default();
+            rows.push((key.1, sum));
+        }
+        // The ego's own perception first, then the senders by station id.
+        rows.sort_by_key(|(row, _)| (row != LOCAL, row.parse::<u64>().unwrap_or(0)));
+        actors.extend(rows.into_iter().map(|(row, sum)| report(user, &row, sum)));
+    }
     Evaluation {
         actors,
         mixed,
@@ -263,8 +338,8 @@ pub fn evaluate(truth: &[TruthStep], published: &[PublishedObject]) -> Evaluatio
     }
 }
 
-/// The figures of `user` from its sums.
-fn report(user: &TruthRoadUser, sum: Sums) -> ActorReport {
+/// The figures of `user`'s `source` row from its sums.
+fn report(user: &TruthRoadUser, source: &str, sum: Sums) -> ActorReport {
     let n = sum.objects.max(1) as f64;
     let footprint_m2 = user.length_m * user.width_m;
     let mut last_id = None;
@@ -277,6 +352,7 @@ fn report(user: &TruthRoadUser, sum: Sums) -> ActorReport {
     }
     ActorReport {
         actor: user.name.clone(),
+        source: source.to_owned(),
         steps: sum.ids.len(),
         objects: sum.objects,
         state_contained: sum.state_contained,
@@ -299,17 +375,18 @@ impl Evaluation {
     /// The figures as a Markdown table, one row per actor.
     pub fn table(&self) -> String {
         let mut out = String::from(
-            "| actor | steps | state in set | footprint in occupancy | worst miss m | worst speed \
+            "| actor | source | steps | state in set | footprint in occupancy | worst miss m | worst speed \
              miss m/s | centre RMSE m | mean area m^2 | max area m^2 | area / footprint | \
              duplicate steps | id switches | first published s | first local s |\n\
-             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         let seconds = |t: Option<f64>| t.map_or_else(|| "-".to_owned(), |t| format!("{t:.1}"));
         for a in &self.actors {
             out.push_str(&format!(
-                "| {} | {} | {}/{} | {}/{} | {:.2} | {:.2} | {:.2} | {:.1} | {:.1} | {:.1} | {} | {} \
+                "| {} | {} | {} | {}/{} | {}/{} | {:.2} | {:.2} | {:.2} | {:.1} | {:.1} | {:.1} | {} | {} \
                  | {} | {} |\n",
                 a.actor,
+                a.source,
                 a.steps,
                 a.state_contained,
                 a.objects,

@@ -44,7 +44,9 @@ fn evaluate_agrees_with_the_independent_check_on_the_occluded_crossing() {
     );
     assert_eq!(evaluation["mixed"], 0);
     assert_eq!(evaluation["unmatched"], 0);
+    // Without per-source sets in the output, the fused rows only.
     let actors = evaluation["actors"].as_array().expect("actors");
+    assert!(actors.iter().all(|a| a["source"] == "fused"));
     let names: Vec<&str> = actors
         .iter()
         .map(|a| a["actor"].as_str().unwrap())
@@ -139,4 +141,88 @@ fn evaluate_reports_the_misses_of_a_misread_sender() {
         "misread: {missed} state sets miss, the worst by {worst_m:.2} m and {worst_mps:.2} m/s"
     );
     assert!(missed > 0 && worst_m + worst_mps > 0.0);
+}
+
+#[test]
+fn per_source_sets_follow_the_schema_and_every_source_holds_the_truth() {
+    let text = std::fs::read_to_string(repo(CONFIG)).expect("config");
+    let dir = std::env::temp_dir().join(format!("v2xgw-evaluate-sources-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let config = dir.join("per-source.toml");
+    let text = text.replacen("[outputs]\n", "[outputs]\nper_source_sets = true\n", 1);
+    assert!(
+        text.contains("per_source_sets = true"),
+        "no [outputs] line in {CONFIG}"
+    );
+    std::fs::write(&config, text).expect("write config");
+    let config = config.to_str().expect("utf-8").to_owned();
+
+    // The output with per-source sets follows the schema, and each fused set is no larger
+    // than the smallest of its sources'.
+    let output = replay(CAPTURE, &config);
+    assert!(output.status.success(), "{}", output.stderr);
+    let schema: Value = serde_json::from_str(
+        &std::fs::read_to_string(repo("docs/fused-object.schema.json")).expect("schema"),
+    )
+    .expect("schema JSON");
+    let validator = jsonschema::validator_for(&schema).expect("a valid JSON Schema");
+    let (mut objects, mut larger) = (0, 0);
+    for line in output.stdout.lines() {
+        let object: Value = serde_json::from_str(line).expect("JSON line");
+        if let Err(e) = validator.validate(&object) {
+            panic!("output line does not follow the schema: {e}\n{line}");
+        }
+        let area = |set: &Value| set["position_area_m2"].as_f64().expect("area");
+        let smallest = object["sources"]
+            .as_array()
+            .expect("sources")
+            .iter()
+            .filter(|s| s["fused"] == true)
+            .map(|s| area(&s["sets"]["state_enu"]))
+            .fold(f64::INFINITY, f64::min);
+        objects += 1;
+        larger += usize::from(area(&object["state_enu"]) > smallest * (1.0 + 1e-9));
+    }
+    assert!(objects >= 290, "{objects} objects");
+    assert_eq!(
+        larger, 0,
+        "fused state sets larger than their smallest source's"
+    );
+
+    let evaluation = evaluated(
+        &repo(CAPTURE).display().to_string(),
+        &repo(TRUTH).display().to_string(),
+        &config,
+        "sources",
+    );
+    let rows = evaluation["actors"].as_array().expect("rows");
+    let row = |actor: &str, source: &str| {
+        rows.iter()
+            .find(|r| r["actor"] == actor && r["source"] == source)
+            .unwrap_or_else(|| panic!("no row {actor}/{source}"))
+    };
+    // Every source of every actor holds the truth at every step it contributes.
+    for r in rows {
+        assert_eq!(r["state_contained"], r["objects"], "{r}");
+        assert_eq!(r["occupancy_contained"], r["objects"], "{r}");
+    }
+    // The paper's crossing: the ego sees the parked car itself; the pedestrian only the SV
+    // and the RSU see. The fused set of each is smaller than any one source's on average.
+    for (actor, sources) in [
+        ("pv", &["local", "1003", "2001"][..]),
+        ("pedestrian", &["1003", "2001"][..]),
+    ] {
+        let fused = row(actor, "fused")["mean_area_m2"].as_f64().unwrap();
+        for source in sources {
+            let area = row(actor, source)["mean_area_m2"].as_f64().unwrap();
+            assert!(
+                fused < area,
+                "{actor}: fused {fused} m^2, {source} {area} m^2"
+            );
+        }
+    }
+    assert!(rows
+        .iter()
+        .all(|r| !(r["actor"] == "pedestrian" && r["source"] == "local")));
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -178,6 +178,10 @@ pub struct Outputs {
     pub rotate_bytes: Option<u64>,
     /// Planner address `ip:port` for JSON datagrams, if any.
     pub planner: Option<String>,
+    /// Whether each source of a published road user carries its own track's state and
+    /// occupancy sets (`sources[].sets`).
+    #[serde(default)]
+    pub per_source_sets: bool,
 }
 
 /// `[metrics]`: the Prometheus text endpoint.

@@ -628,7 +628,10 @@ pub const KEYS: &[KeySpec] = &[
     ),
     key(
         "outputs",
-        Kind::Table("an [outputs] table with ndjson and optionally rotate_bytes and planner"),
+        Kind::Table(
+            "an [outputs] table with ndjson and optionally rotate_bytes, planner and \
+             per_source_sets",
+        ),
         "where fused objects go",
     ),
     key(
@@ -648,6 +651,11 @@ pub const KEYS: &[KeySpec] = &[
         "outputs.planner",
         Kind::Text("`ip:port` with a host address and port 1..65535, e.g. \"127.0.0.1:7950\""),
         "where fused objects are sent as JSON datagrams",
+    ),
+    key(
+        "outputs.per_source_sets",
+        Kind::Bool,
+        "give each source of a fused object its own track's sets",
     ),
     key(
         "metrics",

@@ -279,6 +279,7 @@ impl Pipeline {
             ego: ego.as_ref(),
             ego_track: ego_track.as_ref(),
             reduction_order: self.settings.reduction_order,
+            per_source_sets: self.settings.per_source_sets,
             senders: &self.senders,
         };
         fuse_tracks(&self.tracks, &mut self.associator, &context, time_ms)

@@ -44,6 +44,8 @@ pub struct Settings {
     pub unknown_class: MotionBounds,
     /// Girard order of every state set.
     pub reduction_order: usize,
+    /// Whether each published source carries its own track's sets.
+    pub per_source_sets: bool,
     /// Tracks without an update for this long are dropped, ms.
     pub timeout_ms: f64,
     /// Most tracks held at once.
@@ -163,6 +165,7 @@ impl Settings {
             classes,
             unknown_class,
             reduction_order: config.tracking.reduction_order as usize,
+            per_source_sets: config.outputs.per_source_sets,
             timeout_ms: config.tracking.timeout_s * 1000.0,
             max_objects: config.tracking.max_objects as usize,
             stale_after_ms: config.tracking.stale_after_ms as f64,

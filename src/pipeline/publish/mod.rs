@@ -21,7 +21,7 @@ use consensus::{box_hull, consensus, without, Consensus};
 pub use ego::EgoPrediction;
 use ego::{ego_set, ego_zonotope};
 use records::{area_record, set_record};
-pub use records::{AreaRecord, Flags, FusedObject, SetRecord, SourceRecord};
+pub use records::{AreaRecord, Flags, FusedObject, SetRecord, SourceRecord, SourceSets};
 
 /// What one step needs besides the tracks.
 pub struct StepContext<'a> {
@@ -35,6 +35,8 @@ pub struct StepContext<'a> {
     pub ego_track: Option<&'a EgoPrediction<'a>>,
     /// Girard order of fused sets.
     pub reduction_order: usize,
+    /// Whether each source record carries its own track's sets.
+    pub per_source_sets: bool,
     /// The senders: who is suspect, and what to do with them.
     pub senders: &'a Senders,
 }
@@ -190,9 +192,19 @@ pub fn fuse_tracks(
             .map(|&i| {
                 let key = &keys[i];
                 let fused = Some(i) != left_out_member;
-                source_record(key, entries_in_order[i], context, suspect(key), fused)
+                let mut record =
+                    source_record(key, entries_in_order[i], context, suspect(key), fused);
+                if context.per_source_sets {
+                    record.sets = Some(source_sets(
+                        &estimates[i].set,
+                        entries_in_order[i],
+                        &headings[i],
+                        context.reduction_order,
+                    )?);
+                }
+                Ok(record)
             })
-            .collect();
+            .collect::<Result<_, String>>()?;
         let flags = Flags {
             pending_reading: sources.iter().any(|s| !s.pending_readings.is_empty()),
             inconsistent_strips: entries.iter().map(|(_, e)| e.inconsistent_strips).sum(),
@@ -453,6 +465,27 @@ fn group_class(entries: &[(&TrackKey, &TrackEntry)]) -> String {
     best.map_or_else(|| "unknown".to_owned(), |(c, _)| c.to_owned())
 }
 
+/// A source's own sets at the step: its track's predicted state set and the occupancy of
+/// that set with its footprint and heading, reduced to `order`.
+fn source_sets(
+    set: &Zonotope,
+    entry: &TrackEntry,
+    heading: &HeadingInterval,
+    order: usize,
+) -> Result<SourceSets, String> {
+    let footprint = Footprint {
+        length: entry.length,
+        width: entry.width,
+    };
+    let occupied = occupancy(set, &footprint, heading)
+        .and_then(|z| z.reduce_girard(order))
+        .map_err(|e| e.to_string())?;
+    Ok(SourceSets {
+        state_enu: set_record(set)?,
+        occupancy_enu: area_record(&occupied)?,
+    })
+}
+
 fn source_record(
     key: &TrackKey,
     e: &TrackEntry,
@@ -474,5 +507,6 @@ fn source_record(
         suspect,
         fused,
         age_ms: context.now_ms - e.updated_ms,
+        sets: None,
     }
 }

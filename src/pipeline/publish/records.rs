@@ -54,6 +54,18 @@ pub struct SourceRecord {
     pub fused: bool,
     /// Time since the track's latest update, ms.
     pub age_ms: f64,
+    /// Its own sets at the step (`[outputs] per_source_sets`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sets: Option<SourceSets>,
+}
+
+/// A source's own sets at a publication step, in ENU.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SourceSets {
+    /// Its track's state set predicted to the step.
+    pub state_enu: SetRecord,
+    /// That set's occupancy with the track's footprint and heading.
+    pub occupancy_enu: AreaRecord,
 }
 
 /// Consistency flags of a fused object.
