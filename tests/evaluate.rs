@@ -157,8 +157,8 @@ fn per_source_sets_follow_the_schema_and_every_source_holds_the_truth() {
     std::fs::write(&config, text).expect("write config");
     let config = config.to_str().expect("utf-8").to_owned();
 
-    // The output with per-source sets follows the schema, and each fused set is no larger
-    // than the smallest of its sources'.
+    // The output with per-source sets follows the schema, and each fused state and occupancy
+    // set is no larger than the smallest of its sources'.
     let output = replay(CAPTURE, &config);
     assert!(output.status.success(), "{}", output.stderr);
     let schema: Value = serde_json::from_str(
@@ -172,16 +172,33 @@ fn per_source_sets_follow_the_schema_and_every_source_holds_the_truth() {
         if let Err(e) = validator.validate(&object) {
             panic!("output line does not follow the schema: {e}\n{line}");
         }
-        let area = |set: &Value| set["position_area_m2"].as_f64().expect("area");
-        let smallest = object["sources"]
-            .as_array()
-            .expect("sources")
-            .iter()
-            .filter(|s| s["fused"] == true)
-            .map(|s| area(&s["sets"]["state_enu"]))
-            .fold(f64::INFINITY, f64::min);
+        let smallest = |set: &str, area: &str| {
+            object["sources"]
+                .as_array()
+                .expect("sources")
+                .iter()
+                .filter(|s| s["fused"] == true)
+                .map(|s| s["sets"][set][area].as_f64().expect("area"))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let exceeds = |set: &str, area: &str| {
+            object[set][area].as_f64().expect("area") > smallest(set, area) * (1.0 + 1e-9)
+        };
         objects += 1;
-        larger += usize::from(area(&object["state_enu"]) > smallest * (1.0 + 1e-9));
+        if exceeds("state_enu", "position_area_m2") || exceeds("occupancy_enu", "area_m2") {
+            println!(
+                "larger at {}: state {} vs {}, occupancy {} vs {}, flags {}",
+                object["time_its_ms"],
+                object["state_enu"]["position_area_m2"],
+                smallest("state_enu", "position_area_m2"),
+                object["occupancy_enu"]["area_m2"],
+                smallest("occupancy_enu", "area_m2"),
+                object["flags"]
+            );
+        }
+        larger += usize::from(
+            exceeds("state_enu", "position_area_m2") || exceeds("occupancy_enu", "area_m2"),
+        );
     }
     assert!(objects >= 290, "{objects} objects");
     assert_eq!(

@@ -31,6 +31,10 @@ pub struct Args {
     /// `outputs.ndjson`.
     #[arg(long)]
     ndjson: Option<String>,
+    /// Give each source of a fused object its own track's sets, whatever the config's
+    /// `outputs.per_source_sets` (for `v2xgw evaluate` per source).
+    #[arg(long)]
+    per_source_sets: bool,
 }
 
 /// Replay pacing.
@@ -61,7 +65,8 @@ impl std::str::FromStr for Speed {
 /// Replays the capture; prints the accounting to stderr at the end. `Ok(false)` when some
 /// datagram was rejected.
 pub fn run(args: &Args) -> anyhow::Result<bool> {
-    let config = super::load_config(&args.config)?;
+    let mut config = super::load_config(&args.config)?;
+    config.outputs.per_source_sets |= args.per_source_sets;
     super::init_logging(config.log.level);
     let bytes = std::fs::read(&args.capture)
         .with_context(|| format!("reading {}", args.capture.display()))?;

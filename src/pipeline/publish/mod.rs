@@ -173,11 +173,18 @@ pub fn fuse_tracks(
         let (heading, heading_conflict) = common_heading(&member_headings);
         let (length, width, footprint_conflict) = common_footprint(&agreeing_entries);
         let footprint = Footprint { length, width };
-        // Girard reduction encloses the set, so the published occupancy stays sound while its
-        // size (generators, vertices, datagram bytes) stays bounded.
-        let occupied = occupancy(&fused_set, &footprint, &heading)
-            .and_then(|z| z.reduce_girard(context.reduction_order))
-            .map_err(|e| e.to_string())?;
+        // Every agreeing member's set holds the truth too: with the common footprint, its
+        // occupancy is another sound bound, smaller where its set lies better with the box.
+        let candidates = [(&fused_set, &heading)]
+            .into_iter()
+            .chain(member_headings.iter().map(|h| (&fused_set, h)))
+            .chain(
+                agreeing
+                    .iter()
+                    .zip(&member_headings)
+                    .map(|(&i, h)| (&estimates[i].set, h)),
+            );
+        let occupied = smallest_occupancy(candidates, &footprint, context.reduction_order)?;
         let state_ego = match context.ego {
             Some(ego) => Some(ego_set(ego, &fused_set)?),
             None => None,
@@ -465,6 +472,31 @@ fn group_class(entries: &[(&TrackKey, &TrackEntry)]) -> String {
     best.map_or_else(|| "unknown".to_owned(), |(c, _)| c.to_owned())
 }
 
+/// The smallest of the occupancies with `footprint` of each (state set, heading) of
+/// `candidates` (every one holds the truth, so each occupancy is sound), reduced to `order`.
+/// The box turns with the heading's centre, and the area of a Minkowski sum depends on how
+/// its terms lie, so neither the smallest set nor the narrowest heading always gives the
+/// smallest occupancy. Girard reduction encloses the set, so the published occupancy stays
+/// sound while its size (generators, vertices, datagram bytes) stays bounded.
+fn smallest_occupancy<'a>(
+    candidates: impl IntoIterator<Item = (&'a Zonotope, &'a HeadingInterval)>,
+    footprint: &Footprint,
+    order: usize,
+) -> Result<Zonotope, String> {
+    let mut best: Option<(f64, Zonotope)> = None;
+    for (set, heading) in candidates {
+        let occupied = occupancy(set, footprint, heading)
+            .and_then(|z| z.reduce_girard(order))
+            .map_err(|e| e.to_string())?;
+        let area = occupied.area().map_err(|e| e.to_string())?;
+        if best.as_ref().is_none_or(|(smallest, _)| area < *smallest) {
+            best = Some((area, occupied));
+        }
+    }
+    best.map(|(_, z)| z)
+        .ok_or_else(|| "an occupancy needs a state set and a heading".to_owned())
+}
+
 /// A source's own sets at the step: its track's predicted state set and the occupancy of
 /// that set with its footprint and heading, reduced to `order`.
 fn source_sets(
@@ -477,9 +509,7 @@ fn source_sets(
         length: entry.length,
         width: entry.width,
     };
-    let occupied = occupancy(set, &footprint, heading)
-        .and_then(|z| z.reduce_girard(order))
-        .map_err(|e| e.to_string())?;
+    let occupied = smallest_occupancy([(set, heading)], &footprint, order)?;
     Ok(SourceSets {
         state_enu: set_record(set)?,
         occupancy_enu: area_record(&occupied)?,
