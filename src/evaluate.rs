@@ -3,9 +3,9 @@
 //! were, and when the ego first had it, the numbers of the paper's Table I
 //! (`v2xgw evaluate`).
 //!
-//! A published object is matched to the actor its first source reports (the truth names the
-//! road user of every CAM and CPM object); one whose sources report different actors is
-//! counted as mixed. Only objects published at a truth step's instant are evaluated (a final
+//! A published object is matched to the actor most of its sources report (the truth names the
+//! road user of every CAM and CPM object; the first of equals); one whose sources report
+//! different actors is counted as mixed. Only objects published at a truth step's instant are evaluated (a final
 //! flush between steps has no truth).
 
 use std::collections::BTreeMap;
@@ -171,7 +171,7 @@ pub struct Evaluation {
     pub actors: Vec<ActorReport>,
     /// Published objects whose sources report different actors.
     pub mixed: usize,
-    /// Published objects at truth instants whose first source the truth does not name.
+    /// Published objects at truth instants none of whose sources the truth names.
     pub unmatched: usize,
 }
 
@@ -275,7 +275,16 @@ pub fn evaluate(truth: &[TruthStep], published: &[PublishedObject]) -> Evaluatio
             .iter()
             .map(|s| step.reported_road_user(s.station_id, s.object_id))
             .collect();
-        let Some(Some(user)) = users.first().copied() else {
+        // The actor most of its sources report (the first of equals).
+        let named: Vec<&TruthRoadUser> = users.iter().flatten().copied().collect();
+        let count = |u: &TruthRoadUser| named.iter().filter(|v| v.name == u.name).count();
+        let Some(user) = named
+            .iter()
+            .copied()
+            .enumerate()
+            .max_by_key(|(i, u)| (count(u), std::cmp::Reverse(*i)))
+            .map(|(_, u)| u)
+        else {
             unmatched += 1;
             continue;
         };
