@@ -3,9 +3,9 @@
 //! were, and when the ego first had it, the numbers of the paper's Table I
 //! (`v2xgw evaluate`).
 //!
-//! A published object is matched to the actor most of its sources report (the truth names the
-//! road user of every CAM and CPM object; the first of equals); one whose sources report
-//! different actors is counted as mixed. Only objects published at a truth step's instant are evaluated (a final
+//! A published object is matched to the actor most of its fused sources report (the truth
+//! names the road user of every CAM and CPM object; the first of equals): what its set was
+//! made of. One whose sources report different actors is counted as mixed. Only objects published at a truth step's instant are evaluated (a final
 //! flush between steps has no truth).
 
 use std::collections::BTreeMap;
@@ -102,6 +102,8 @@ pub struct PublishedSource {
     pub object_id: Option<u16>,
     /// Whether it is the ego's own perception.
     pub local: bool,
+    /// Whether its set went into the published one.
+    pub fused: bool,
     /// Its own sets, if the output carries them.
     #[serde(default)]
     pub sets: Option<PublishedSourceSets>,
@@ -171,7 +173,7 @@ pub struct Evaluation {
     pub actors: Vec<ActorReport>,
     /// Published objects whose sources report different actors.
     pub mixed: usize,
-    /// Published objects at truth instants none of whose sources the truth names.
+    /// Published objects at truth instants none of whose fused sources the truth names.
     pub unmatched: usize,
 }
 
@@ -275,8 +277,14 @@ pub fn evaluate(truth: &[TruthStep], published: &[PublishedObject]) -> Evaluatio
             .iter()
             .map(|s| step.reported_road_user(s.station_id, s.object_id))
             .collect();
-        // The actor most of its sources report (the first of equals).
-        let named: Vec<&TruthRoadUser> = users.iter().flatten().copied().collect();
+        // The actor most of its fused sources report (the first of equals): what its set was
+        // made of (a source left out, say of an ambiguous pairing, may be another actor).
+        let named: Vec<&TruthRoadUser> = users
+            .iter()
+            .zip(&object.sources)
+            .filter(|(_, s)| s.fused)
+            .filter_map(|(u, _)| *u)
+            .collect();
         let count = |u: &TruthRoadUser| named.iter().filter(|v| v.name == u.name).count();
         let Some(user) = named
             .iter()

@@ -166,45 +166,13 @@ fn per_source_sets_follow_the_schema_and_every_source_holds_the_truth() {
     )
     .expect("schema JSON");
     let validator = jsonschema::validator_for(&schema).expect("a valid JSON Schema");
-    let (mut objects, mut larger) = (0, 0);
     for line in output.stdout.lines() {
         let object: Value = serde_json::from_str(line).expect("JSON line");
         if let Err(e) = validator.validate(&object) {
             panic!("output line does not follow the schema: {e}\n{line}");
         }
-        let smallest = |set: &str, area: &str| {
-            object["sources"]
-                .as_array()
-                .expect("sources")
-                .iter()
-                .filter(|s| s["fused"] == true)
-                .map(|s| s["sets"][set][area].as_f64().expect("area"))
-                .fold(f64::INFINITY, f64::min)
-        };
-        let exceeds = |set: &str, area: &str| {
-            object[set][area].as_f64().expect("area") > smallest(set, area) * (1.0 + 1e-9)
-        };
-        objects += 1;
-        if exceeds("state_enu", "position_area_m2") || exceeds("occupancy_enu", "area_m2") {
-            println!(
-                "larger at {}: state {} vs {}, occupancy {} vs {}, flags {}",
-                object["time_its_ms"],
-                object["state_enu"]["position_area_m2"],
-                smallest("state_enu", "position_area_m2"),
-                object["occupancy_enu"]["area_m2"],
-                smallest("occupancy_enu", "area_m2"),
-                object["flags"]
-            );
-        }
-        larger += usize::from(
-            exceeds("state_enu", "position_area_m2") || exceeds("occupancy_enu", "area_m2"),
-        );
     }
-    assert!(objects >= 290, "{objects} objects");
-    assert_eq!(
-        larger, 0,
-        "fused state sets larger than their smallest source's"
-    );
+    assert_fused_never_larger(&output.stdout, 290);
 
     let evaluation = evaluated(
         &repo(CAPTURE).display().to_string(),
@@ -242,4 +210,86 @@ fn per_source_sets_follow_the_schema_and_every_source_holds_the_truth() {
         .iter()
         .all(|r| !(r["actor"] == "pedestrian" && r["source"] == "local")));
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Asserts that `ndjson` (published objects with per-source sets) has at least `least`
+/// objects and that no fused state or occupancy set is larger than the smallest of its fused
+/// sources' own.
+fn assert_fused_never_larger(ndjson: &str, least: usize) {
+    let (mut objects, mut larger) = (0, Vec::new());
+    for line in ndjson.lines() {
+        let object: Value = serde_json::from_str(line).expect("JSON line");
+        let smallest = |set: &str, area: &str| {
+            object["sources"]
+                .as_array()
+                .expect("sources")
+                .iter()
+                .filter(|s| s["fused"] == true)
+                .map(|s| s["sets"][set][area].as_f64().expect("area"))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let exceeds = |set: &str, area: &str| {
+            object[set][area].as_f64().expect("area") > smallest(set, area) * (1.0 + 1e-9)
+        };
+        objects += 1;
+        if exceeds("state_enu", "position_area_m2") || exceeds("occupancy_enu", "area_m2") {
+            larger.push(format!(
+                "at {}: state {} vs {}, occupancy {} vs {}",
+                object["time_its_ms"],
+                object["state_enu"]["position_area_m2"],
+                smallest("state_enu", "position_area_m2"),
+                object["occupancy_enu"]["area_m2"],
+                smallest("occupancy_enu", "area_m2"),
+            ));
+        }
+    }
+    assert!(objects >= least, "{objects} objects");
+    assert!(
+        larger.is_empty(),
+        "{} fused sets larger than their smallest source's, the first {:?}",
+        larger.len(),
+        &larger[..larger.len().min(3)]
+    );
+}
+
+#[test]
+fn the_busy_junction_holds_every_actor_in_every_source_s_and_the_fused_sets() {
+    let text =
+        std::fs::read_to_string(repo("config/scenarios/busy_junction.toml")).expect("scenario");
+    let simulated = common::truth_check::Simulated::new("evaluate-junction", &text);
+    let output = v2xgw(&[
+        "replay",
+        &simulated.pcap,
+        "--config",
+        CONFIG,
+        "--per-source-sets",
+        "--ndjson",
+        "-",
+    ]);
+    assert!(output.status.success(), "{}", output.stderr);
+    assert_fused_never_larger(&output.stdout, 1500);
+    let fused = simulated.config("fused.ndjson", &output.stdout);
+    let evaluated = v2xgw(&["evaluate", "--truth", &simulated.truth, &fused, "--json"]);
+    assert!(evaluated.status.success(), "{}", evaluated.stderr);
+    let evaluation: Value = serde_json::from_str(evaluated.stdout.trim()).expect("JSON");
+    let rows = evaluation["actors"].as_array().expect("rows");
+    let actors: std::collections::BTreeSet<&str> =
+        rows.iter().map(|r| r["actor"].as_str().unwrap()).collect();
+    assert!(actors.len() >= 20, "{} actors", actors.len());
+    for r in rows {
+        assert_eq!(r["state_contained"], r["objects"], "{r}");
+        assert_eq!(r["occupancy_contained"], r["objects"], "{r}");
+    }
+    // Every actor but the ego (never published) is in the picture.
+    for r in rows
+        .iter()
+        .filter(|r| r["source"] == "fused" && r["actor"] != "ev")
+    {
+        assert!(r["steps"].as_u64().unwrap() > 0, "{r}");
+    }
+    println!(
+        "busy junction: {} rows, {} objects whose sources report different actors",
+        rows.len(),
+        evaluation["mixed"]
+    );
 }

@@ -48,6 +48,9 @@ pub struct Association {
     /// Pairs decided by a pre-check (interval hull, centre direction, least norm), without
     /// the exact test.
     pub decided_by_precheck: usize,
+    /// Per estimate (index), the estimates of other sources it is compatible with and whose
+    /// state sets it meets, whether grouped with them or not.
+    pub neighbours: Vec<Vec<usize>>,
 }
 
 /// Keeps the fused ids between steps.
@@ -77,7 +80,12 @@ impl Associator {
         estimates: &[Estimate],
         compatible: impl Fn(usize, usize) -> bool,
     ) -> Result<Association> {
-        let (members, pairs_tested, decided_by_precheck) = group(estimates, &compatible)?;
+        let Grouping {
+            members,
+            pairs_tested,
+            decided_by_precheck,
+            neighbours,
+        } = group(estimates, &compatible)?;
         // Id assignment: larger groups first, then by smallest key, so the result does not
         // depend on the order of the input.
         let mut order: Vec<usize> = (0..members.len()).collect();
@@ -129,18 +137,23 @@ impl Associator {
             groups,
             pairs_tested,
             decided_by_precheck,
+            neighbours,
         })
     }
 }
 
+/// What [`group`] found.
+struct Grouping {
+    /// The groups: member indices sorted by key, groups by smallest key.
+    members: Vec<Vec<usize>>,
+    pairs_tested: usize,
+    decided_by_precheck: usize,
+    neighbours: Vec<Vec<usize>>,
+}
+
 /// Groups estimates by state-set intersection (rules in the module docs), skipping pairs that
-/// are not `compatible`. Returns the groups
-/// (member indices sorted by key, groups by smallest key), the number of pairs tested and
-/// the number decided by a pre-check.
-fn group(
-    estimates: &[Estimate],
-    compatible: &dyn Fn(usize, usize) -> bool,
-) -> Result<(Vec<Vec<usize>>, usize, usize)> {
+/// are not `compatible`.
+fn group(estimates: &[Estimate], compatible: &dyn Fn(usize, usize) -> bool) -> Result<Grouping> {
     let n = estimates.len();
     let mut by_key: Vec<usize> = (0..n).collect();
     by_key.sort_by_key(|&i| estimates[i].key);
@@ -214,7 +227,16 @@ fn group(
         m.sort_by_key(|&i| rank[i]);
     }
     groups.sort_by_key(|m| rank[m[0]]);
-    Ok((groups, tested, prechecked))
+    let neighbours = meets
+        .iter()
+        .map(|row| (0..n).filter(|&j| row[j]).collect())
+        .collect();
+    Ok(Grouping {
+        members: groups,
+        pairs_tested: tested,
+        decided_by_precheck: prechecked,
+        neighbours,
+    })
 }
 
 #[cfg(test)]

@@ -108,21 +108,29 @@ pub fn fuse_tracks(
                 )
         })
         .map_err(|e| e.to_string())?;
-    // What each group's members agree on, and who is left out (an index of `step`).
+    // What each group's members agree on, and who is left out of its fusion (indices of
+    // `step`): the members whose pairing is ambiguous, then the one the others agree without.
     let mut consensuses = Vec::with_capacity(association.groups.len());
     let mut left_out = Vec::new();
     for group in &association.groups {
-        let sets: Vec<Zonotope> = group
+        let ambiguous = ambiguous_members(&group.members, &association.neighbours, keys, estimates);
+        let kept: Vec<usize> = group
             .members
             .iter()
-            .map(|&i| estimates[i].set.clone())
+            .copied()
+            .filter(|i| !ambiguous.contains(i))
             .collect();
-        let suspects: Vec<bool> = group.members.iter().map(|&i| suspect(&keys[i])).collect();
+        let sets: Vec<Zonotope> = kept.iter().map(|&i| estimates[i].set.clone()).collect();
+        let suspects: Vec<bool> = kept.iter().map(|&i| suspect(&keys[i])).collect();
         let agreed = consensus(&sets, &suspects)?;
+        // Only the one the others agreed without contradicts them (evidence against its
+        // sender); an ambiguous member may be right.
+        let mut out = ambiguous;
         if let Consensus::Without(m) = agreed {
-            left_out.push(group.members[m]);
+            out.push(kept[m]);
+            left_out.push(kept[m]);
         }
-        consensuses.push((sets, agreed));
+        consensuses.push((sets, agreed, out));
     }
     let evidence = conflicts(
         &step,
@@ -136,7 +144,7 @@ pub fn fuse_tracks(
         ..FusionOptions::default()
     };
     let mut objects = Vec::with_capacity(association.groups.len());
-    for (group, (sets, agreed)) in association.groups.iter().zip(consensuses) {
+    for (group, (sets, agreed, out)) in association.groups.iter().zip(consensuses) {
         let (fused_set, single_input) = match agreed {
             Consensus::All => {
                 let fusion = fuse(&sets, &options).map_err(|e| e.to_string())?;
@@ -149,10 +157,6 @@ pub fn fuse_tracks(
             }
             Consensus::Hull => (box_hull(&sets)?, false),
         };
-        let left_out_member = match agreed {
-            Consensus::Without(m) => Some(group.members[m]),
-            _ => None,
-        };
         let entries: Vec<(&TrackKey, &TrackEntry)> = group
             .members
             .iter()
@@ -163,7 +167,7 @@ pub fn fuse_tracks(
             .members
             .iter()
             .copied()
-            .filter(|&i| Some(i) != left_out_member)
+            .filter(|i| !out.contains(i))
             .collect();
         let member_headings: Vec<HeadingInterval> = agreeing.iter().map(|&i| headings[i]).collect();
         let agreeing_entries: Vec<(&TrackKey, &TrackEntry)> = agreeing
@@ -198,7 +202,7 @@ pub fn fuse_tracks(
             .iter()
             .map(|&i| {
                 let key = &keys[i];
-                let fused = Some(i) != left_out_member;
+                let fused = !out.contains(&i);
                 let mut record =
                     source_record(key, entries_in_order[i], context, suspect(key), fused);
                 if context.per_source_sets {
@@ -221,6 +225,7 @@ pub fn fuse_tracks(
             footprint_conflict,
             single_input,
             contradicted: agreed != Consensus::All,
+            ambiguous: out.len() > usize::from(matches!(agreed, Consensus::Without(_))),
             suspect_source: entries.iter().any(|(key, _)| suspect(key)),
             may_be_ego: match context.ego_track {
                 Some(ego) => {
@@ -470,6 +475,56 @@ fn group_class(entries: &[(&TrackKey, &TrackEntry)]) -> String {
         }
     }
     best.map_or_else(|| "unknown".to_owned(), |(c, _)| c.to_owned())
+}
+
+/// The members of a group (`members`, indices of the step's `estimates` with `keys`) whose
+/// pairing with the others is ambiguous, to leave out of its fusion: a member that meets an
+/// estimate outside the group from the source of another member may be that estimate's road
+/// user as well as this group's (two pedestrians side by side, seen by the same senders), and
+/// the intersection of a wrong pairing can miss both. Wide sets are what make pairings
+/// ambiguous, so of the members with such neighbours (`neighbours`, per estimate) the one
+/// with the widest position box leaves first, until no member left has one; a group of one
+/// has none.
+fn ambiguous_members(
+    members: &[usize],
+    neighbours: &[Vec<usize>],
+    keys: &[TrackKey],
+    estimates: &[Estimate],
+) -> Vec<usize> {
+    let position_box_m2 = |i: usize| {
+        let hull = estimates[i].set.interval_hull();
+        POSITION_COORDS
+            .iter()
+            .map(|&c| hull.hi[c] - hull.lo[c])
+            .product::<f64>()
+    };
+    let mut kept = members.to_vec();
+    let mut out = Vec::new();
+    while kept.len() > 1 {
+        let sources: Vec<u64> = kept.iter().map(|&k| keys[k].source).collect();
+        let has_rival = |i: usize| {
+            neighbours[i].iter().any(|&j| {
+                !members.contains(&j)
+                    && keys[j].source != keys[i].source
+                    && sources.contains(&keys[j].source)
+            })
+        };
+        let widest = kept
+            .iter()
+            .copied()
+            .filter(|&i| has_rival(i))
+            .max_by(|&a, &b| {
+                position_box_m2(a)
+                    .total_cmp(&position_box_m2(b))
+                    .then(keys[a].cmp(&keys[b]))
+            });
+        let Some(i) = widest else {
+            break;
+        };
+        kept.retain(|&k| k != i);
+        out.push(i);
+    }
+    out
 }
 
 /// The smallest of the occupancies with `footprint` of each (state set, heading) of

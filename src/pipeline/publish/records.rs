@@ -87,6 +87,10 @@ pub struct Flags {
     /// others agree was left out of the fusion (`sources[].fused`), or, when no single one
     /// settles it, the published set is the box around them all.
     pub contradicted: bool,
+    /// Some source's pairing with the others was ambiguous (its set meets another road
+    /// user's from another member's sender): it was left out of the fusion
+    /// (`sources[].fused`), so that a wrong pairing cannot shrink the set off the truth.
+    pub ambiguous: bool,
     /// Some source's sender is suspect.
     pub suspect_source: bool,
     /// Some source's set covers more than one reading of its sender's CPM fields
