@@ -195,7 +195,7 @@ struct Sums {
 }
 
 /// The sets of one estimate of an actor at a step: the fused object's, or one source's.
-struct Estimate<'a> {
+struct ActorEstimate<'a> {
     state: &'a PublishedSet,
     occupancy: &'a PublishedSet,
     fused_id: u64,
@@ -204,7 +204,7 @@ struct Estimate<'a> {
 
 impl Sums {
     /// Adds `estimate` of `user` at truth step `index`, `t_s` after the first.
-    fn add(&mut self, user: &TruthRoadUser, estimate: &Estimate<'_>, index: usize, t_s: f64) {
+    fn add(&mut self, user: &TruthRoadUser, estimate: &ActorEstimate<'_>, index: usize, t_s: f64) {
         self.objects += 1;
         let truth_state = DVector::from_vec(vec![user.east_m, user.north_m, user.speed_mps]);
         if let Some(z) = estimate.state.zonotope() {
@@ -300,7 +300,7 @@ pub fn evaluate(truth: &[TruthStep], published: &[PublishedObject]) -> Evaluatio
             mixed += 1;
         }
         let t_s = (object.time_its_ms - start_ms) / 1000.0;
-        let fused = Estimate {
+        let fused = ActorEstimate {
             state: &object.state_enu,
             occupancy: &object.occupancy_enu,
             fused_id: object.fused_id,
@@ -318,7 +318,7 @@ pub fn evaluate(truth: &[TruthStep], published: &[PublishedObject]) -> Evaluatio
             } else {
                 source.station_id.to_string()
             };
-            let estimate = Estimate {
+            let estimate = ActorEstimate {
                 state: &sets.state_enu,
                 occupancy: &sets.occupancy_enu,
                 fused_id: object.fused_id,

@@ -293,3 +293,31 @@ fn the_busy_junction_holds_every_actor_in_every_source_s_and_the_fused_sets() {
         evaluation["mixed"]
     );
 }
+
+#[test]
+fn docs_evaluation_md_shows_what_evaluate_prints_for_the_crossing() {
+    // The default configuration's table in docs/evaluation.md is the output of its three
+    // commands (here on the bundled capture, which `v2xgw simulate` makes byte for byte).
+    let doc = std::fs::read_to_string(repo("docs/evaluation.md")).expect("docs/evaluation.md");
+    let output = v2xgw(&[
+        "replay",
+        CAPTURE,
+        "--config",
+        CONFIG,
+        "--per-source-sets",
+        "--ndjson",
+        "-",
+    ]);
+    assert!(output.status.success(), "{}", output.stderr);
+    let fused =
+        std::env::temp_dir().join(format!("v2xgw-evaluate-doc-{}.ndjson", std::process::id()));
+    std::fs::write(&fused, &output.stdout).expect("write fused");
+    let table = v2xgw(&["evaluate", "--truth", TRUTH, fused.to_str().expect("utf-8")]);
+    std::fs::remove_file(&fused).ok();
+    assert!(table.status.success(), "{}", table.stderr);
+    assert!(
+        doc.contains(table.stdout.trim()),
+        "docs/evaluation.md is out of date; the table is now:\n{}",
+        table.stdout
+    );
+}

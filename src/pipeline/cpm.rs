@@ -54,7 +54,7 @@ impl Pipeline {
             CpmCandidates::of(&readings, rsu)
         };
         let test = v1 && self.senders.test_due(view.station_id, now_ms);
-        let read_as = ReadAs {
+        let reading = MessageReading {
             readings,
             candidates,
             test,
@@ -63,7 +63,7 @@ impl Pipeline {
             let tracked = self.track_object(
                 view.station_id,
                 &sender,
-                &read_as,
+                &reading,
                 object,
                 generated_ms,
                 now_ms,
@@ -95,13 +95,13 @@ impl Pipeline {
         &mut self,
         station_id: u32,
         sender: &SenderFrame,
-        read_as: &ReadAs,
+        reading: &MessageReading,
         object: &ObjectView,
         generated_ms: f64,
         now_ms: f64,
     ) -> Result<(), DropReason> {
         let id = object.object_id.ok_or(DropReason::NoObjectId)?;
-        let time = match read_as.readings.measurement_time {
+        let time = match reading.readings.measurement_time {
             Reading::Declared(sign) => sign,
             Reading::Auto => {
                 self.senders
@@ -120,11 +120,11 @@ impl Pipeline {
                 },
             );
         }
-        let read = read_object(object, sender, &read_as.candidates, time, StripAxes::Sender)
+        let read = read_object(object, sender, &reading.candidates, time, StripAxes::Sender)
             .map_err(|e| DropReason::of_object(&e))?;
         let class = class_of_object(object);
         let time_s = (generated_ms + read.cover.time_offset_s * 1000.0) / 1000.0;
-        if read_as.test && !read.readings.is_empty() {
+        if reading.test && !read.readings.is_empty() {
             self.test_readings(station_id, &class, object, &read, time_s, now_ms);
         }
         let observation = read.cover;
@@ -152,7 +152,7 @@ impl Pipeline {
 
 /// How one CPM's sender is read: its configured readings, the ones still possible, and
 /// whether its objects test them.
-struct ReadAs {
+struct MessageReading {
     readings: SenderReadings,
     candidates: CpmCandidates,
     test: bool,
