@@ -256,9 +256,46 @@ pub const FUSED: &str = "fused";
 /// The row name of the ego's own perception.
 pub const LOCAL: &str = "local";
 
+/// Who each (station, object id) of a CPM is, from the truth's messages up to a step: a
+/// track outlives the message that last reported its object (lost messages, slower senders).
+#[derive(Default)]
+struct Reported(BTreeMap<(u32, u16), String>);
+
+impl Reported {
+    /// Takes in `step`'s messages.
+    fn learn(&mut self, step: &TruthStep) {
+        for message in &step.messages {
+            for object in &message.objects {
+                self.0.insert(
+                    (message.station_id, object.object_id),
+                    object.road_user.clone(),
+                );
+            }
+        }
+    }
+
+    /// The road user of `source` at `step`.
+    fn road_user<'a>(
+        &self,
+        step: &'a TruthStep,
+        source: &PublishedSource,
+    ) -> Option<&'a TruthRoadUser> {
+        match source.object_id {
+            None => step.reported_road_user(source.station_id, None),
+            Some(id) => step.road_user(self.0.get(&(source.station_id, id))?),
+        }
+    }
+}
+
 /// Evaluates `published` against `truth`: per actor the fused estimates and, where the
-/// output carries them (`[outputs] per_source_sets`), each source's own.
-pub fn evaluate(truth: &[TruthStep], published: &[PublishedObject]) -> Evaluation {
+/// output carries them (`[outputs] per_source_sets`), each source's own. Objects with a fused
+/// source sent by a station of `excluded` (a sender known to be faulty, say) are left out of
+/// the fused rows, and those stations' own rows out of the table.
+pub fn evaluate(
+    truth: &[TruthStep],
+    published: &[PublishedObject],
+    excluded: &[u32],
+) -> Evaluation {
     let step_at: BTreeMap<u64, usize> = truth
         .iter()
         .enumerate()
@@ -267,15 +304,23 @@ pub fn evaluate(truth: &[TruthStep], published: &[PublishedObject]) -> Evaluatio
     let start_ms = truth.first().map_or(0.0, |s| s.timestamp_its_ms as f64);
     let mut sums: BTreeMap<(String, String), Sums> = BTreeMap::new();
     let (mut mixed, mut unmatched) = (0, 0);
+    let mut reported = Reported::default();
+    let mut learned = 0;
+    let mut published: Vec<&PublishedObject> = published.iter().collect();
+    published.sort_by(|a, b| a.time_its_ms.total_cmp(&b.time_its_ms));
     for object in published {
         let Some(&index) = step_at.get(&(object.time_its_ms as u64)) else {
             continue;
         };
+        while learned <= index {
+            reported.learn(&truth[learned]);
+            learned += 1;
+        }
         let step = &truth[index];
         let users: Vec<Option<&TruthRoadUser>> = object
             .sources
             .iter()
-            .map(|s| step.reported_road_user(s.station_id, s.object_id))
+            .map(|s| reported.road_user(step, s))
             .collect();
         // The actor most of its fused sources report (the first of equals): what its set was
         // made of (a source left out, say of an ambiguous pairing, may be another actor).
@@ -300,19 +345,28 @@ pub fn evaluate(truth: &[TruthStep], published: &[PublishedObject]) -> Evaluatio
             mixed += 1;
         }
         let t_s = (object.time_its_ms - start_ms) / 1000.0;
+        let with_excluded = object
+            .sources
+            .iter()
+            .any(|s| s.fused && excluded.contains(&s.station_id));
         let fused = ActorEstimate {
             state: &object.state_enu,
             occupancy: &object.occupancy_enu,
             fused_id: object.fused_id,
             local: object.sources.iter().any(|s| s.local),
         };
-        sums.entry((user.name.clone(), FUSED.to_owned()))
-            .or_default()
-            .add(user, &fused, index, t_s);
+        if !with_excluded {
+            sums.entry((user.name.clone(), FUSED.to_owned()))
+                .or_default()
+                .add(user, &fused, index, t_s);
+        }
         for (source, user) in object.sources.iter().zip(&users) {
             let (Some(sets), Some(user)) = (&source.sets, user) else {
                 continue;
             };
+            if excluded.contains(&source.station_id) {
+                continue;
+            }
             let row = if source.local {
                 LOCAL.to_owned()
             } else {

@@ -321,3 +321,77 @@ fn docs_evaluation_md_shows_what_evaluate_prints_for_the_crossing() {
         table.stdout
     );
 }
+
+#[test]
+fn the_degraded_crossing_holds_every_actor_but_in_the_biased_sender_s_sets() {
+    // 30 % of every station's messages lost, the SV's GNSS 6 m off beyond its bounds. Its
+    // reference points trusted: `unknown` ones would hide 2.4 m of the bias (see
+    // tests/conventions.rs).
+    let text =
+        std::fs::read_to_string(repo("config/scenarios/degraded_crossing.toml")).expect("scenario");
+    let simulated = common::truth_check::Simulated::new("evaluate-degraded", &text);
+    let config = simulated.config(
+        "trusted.toml",
+        &format!(
+            "{}\n[cpm_conventions.default]\nreference_point = \"trust\"\n",
+            std::fs::read_to_string(repo(CONFIG)).expect("config")
+        ),
+    );
+    let output = v2xgw(&[
+        "replay",
+        &simulated.pcap,
+        "--config",
+        &config,
+        "--per-source-sets",
+        "--ndjson",
+        "-",
+    ]);
+    assert!(output.status.success(), "{}", output.stderr);
+    let summary: Value = serde_json::from_str(
+        output
+            .stderr
+            .lines()
+            .rev()
+            .find(|l| l.starts_with('{'))
+            .expect("summary"),
+    )
+    .expect("JSON");
+    let decoded = summary["accounting"]["decoded"]
+        .as_object()
+        .expect("decoded")
+        .values()
+        .map(|v| v.as_u64().unwrap())
+        .sum::<u64>();
+    assert!(decoded < 500, "{decoded} messages: the losses are missing");
+    assert_eq!(summary["senders"]["1003"]["suspect"], true, "{summary}");
+    let fused = simulated.config("fused.ndjson", &output.stdout);
+    let evaluate = |excluded: &[&str]| -> Value {
+        let mut args = vec!["evaluate", "--truth", &simulated.truth, &fused, "--json"];
+        for station in excluded {
+            args.extend(["--exclude-station", station]);
+        }
+        let out = v2xgw(&args);
+        assert!(out.status.success(), "{}", out.stderr);
+        serde_json::from_str(out.stdout.trim()).expect("JSON")
+    };
+    // The biased sender's own sets miss; without them every set holds its actor.
+    let all = evaluate(&[]);
+    let biased_misses: u64 = all["actors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["source"] == "1003")
+        .map(|r| r["objects"].as_u64().unwrap() - r["state_contained"].as_u64().unwrap())
+        .sum();
+    assert!(biased_misses > 0, "the biased sender's sets hold the truth");
+    let without = evaluate(&["1003"]);
+    assert_eq!(without["mixed"], 0);
+    assert_eq!(without["unmatched"], 0);
+    for r in without["actors"].as_array().unwrap() {
+        assert_eq!(r["state_contained"], r["objects"], "{r}");
+        assert_eq!(r["occupancy_contained"], r["objects"], "{r}");
+        if r["actor"] != "ev" && r["source"] == "fused" {
+            assert!(r["steps"].as_u64().unwrap() > 80, "{r}");
+        }
+    }
+}

@@ -1,4 +1,5 @@
-//! `v2xgw evaluate --truth TRUTH FUSED [--json]`: the published road users of a replay (its
+//! `v2xgw evaluate --truth TRUTH FUSED [--json] [--exclude-station ID]...`: the published road
+//! users of a replay (its
 //! NDJSON output) against the scenario's ground truth, per actor (see `v2xgw::evaluate`).
 
 use std::io::BufRead;
@@ -18,6 +19,10 @@ pub struct Args {
     /// Print JSON instead of the table.
     #[arg(long)]
     json: bool,
+    /// Leave out the fused objects with a source sent by this station, and its own rows
+    /// (a sender known to be faulty); repeatable.
+    #[arg(long = "exclude-station", value_name = "STATION_ID")]
+    excluded: Vec<u32>,
 }
 
 /// Prints the evaluation; succeeds when every published object was read.
@@ -44,7 +49,7 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
             .with_context(|| format!("{fused_name}:{}: not a published object", index + 1))?;
         published.push(object);
     }
-    let evaluation = evaluate(&truth, &published);
+    let evaluation = evaluate(&truth, &published, &args.excluded);
     if args.json {
         println!("{}", serde_json::to_string(&evaluation)?);
     } else {

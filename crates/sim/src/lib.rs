@@ -71,6 +71,9 @@ use writer::ObjectIds;
 
 pub use scenario::Scenario;
 
+/// What the seed is XORed with for the losses' stream.
+const LOSS_STREAM: u64 = 0x6c6f_7373; // "loss"
+
 /// Where [`run`] writes and with which seed.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Options {
@@ -213,6 +216,9 @@ pub fn simulate(scenario: &Scenario, seed: u64) -> anyhow::Result<Simulation> {
         o.altitude_m,
     )?)?;
     let mut noise = Noise::new(seed, scenario.noise.bound_fraction);
+    // Losses draw from a stream of their own, so that a station's loss leaves every other
+    // draw, and so the noise, as without it.
+    let mut losses = Noise::new(seed ^ LOSS_STREAM, 1.0);
     let step_ms = scenario.scenario.step_ms;
     let ego_index = scenario.stations.iter().position(|s| s.ego);
     // Per station: object ids by road user (assigned at first report) and 802.11 sequence.
@@ -397,6 +403,13 @@ pub fn simulate(scenario: &Scenario, seed: u64) -> anyhow::Result<Simulation> {
                 None => -60,
             };
             for (offset_ms, (message, btp_port, objects)) in (0u64..).zip(messages) {
+                if station
+                    .loss_share
+                    .is_some_and(|share| losses.unit() < share)
+                {
+                    sequence[index] = (sequence[index] + 1) % 4096;
+                    continue;
+                }
                 let capture_unix_ms = unix_ms + station.latency_ms + offset_ms;
                 let pdu = encode(&message)
                     .with_context(|| format!("step {step}: encoding {}'s message", station.name))?;

@@ -196,6 +196,9 @@ pub struct Station {
     /// reference position (CAM, CPM, GN) is off by this besides the noise, beyond its
     /// confidence when larger than it. For testing how the daemon takes a faulty sender.
     pub position_bias_m: Option<[f64; 2]>,
+    /// Share of its messages lost on the air (0 <= share < 1; NAV records are never lost):
+    /// a lost message is neither captured nor in the truth.
+    pub loss_share: Option<f64>,
 }
 
 impl Station {
@@ -397,6 +400,12 @@ impl Scenario {
             ensure!(
                 bias.iter().all(|b| b.is_finite()),
                 "{at}: position_bias_m is not finite"
+            );
+        }
+        if let Some(share) = s.loss_share {
+            ensure!(
+                (0.0..1.0).contains(&share),
+                "{at}: loss_share must be >= 0 and < 1"
             );
         }
         ensure!(
