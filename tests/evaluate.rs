@@ -395,3 +395,59 @@ fn the_degraded_crossing_holds_every_actor_but_in_the_biased_sender_s_sets() {
         }
     }
 }
+
+#[test]
+fn complementary_senders_give_a_fused_set_smaller_than_either() {
+    // Two senders at right angles to a parked van, each long across its line of sight: the
+    // fused set is about their intersection.
+    let text =
+        std::fs::read_to_string(repo("config/scenarios/complementary.toml")).expect("scenario");
+    let simulated = common::truth_check::Simulated::new("evaluate-complementary", &text);
+    let config = simulated.config(
+        "trusted.toml",
+        &format!(
+            "{}\n[cpm_conventions.default]\nreference_point = \"trust\"\n",
+            std::fs::read_to_string(repo(CONFIG)).expect("config")
+        ),
+    );
+    let output = v2xgw(&[
+        "replay",
+        &simulated.pcap,
+        "--config",
+        &config,
+        "--per-source-sets",
+        "--ndjson",
+        "-",
+    ]);
+    assert!(output.status.success(), "{}", output.stderr);
+    assert_fused_never_larger(&output.stdout, 100);
+    let fused = simulated.config("fused.ndjson", &output.stdout);
+    let out = v2xgw(&["evaluate", "--truth", &simulated.truth, &fused, "--json"]);
+    let evaluation: Value = serde_json::from_str(out.stdout.trim()).expect("JSON");
+    let rows = evaluation["actors"].as_array().expect("rows");
+    for r in rows {
+        assert_eq!(r["state_contained"], r["objects"], "{r}");
+        assert_eq!(r["occupancy_contained"], r["objects"], "{r}");
+    }
+    let van = |source: &str, key: &str| {
+        rows.iter()
+            .find(|r| r["actor"] == "van" && r["source"] == source)
+            .unwrap_or_else(|| panic!("no van row {source}"))[key]
+            .as_f64()
+            .unwrap()
+    };
+    let smaller_area = van("1003", "mean_area_m2").min(van("1004", "mean_area_m2"));
+    let smaller_rmse = van("1003", "centre_rmse_m").min(van("1004", "centre_rmse_m"));
+    println!(
+        "complementary: van fused {:.1} m^2 (sources {:.1}, {:.1}), centre RMSE {:.2} m (sources \
+         {:.2}, {:.2})",
+        van("fused", "mean_area_m2"),
+        van("1003", "mean_area_m2"),
+        van("1004", "mean_area_m2"),
+        van("fused", "centre_rmse_m"),
+        van("1003", "centre_rmse_m"),
+        van("1004", "centre_rmse_m")
+    );
+    assert!(van("fused", "mean_area_m2") < 0.75 * smaller_area);
+    assert!(van("fused", "centre_rmse_m") < 0.5 * smaller_rmse);
+}
