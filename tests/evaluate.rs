@@ -327,26 +327,7 @@ fn the_degraded_crossing_holds_every_actor_but_in_the_biased_sender_s_sets() {
     // 30 % of every station's messages lost, the SV's GNSS 6 m off beyond its bounds. Its
     // reference points trusted: `unknown` ones would hide 2.4 m of the bias (see
     // tests/conventions.rs).
-    let text =
-        std::fs::read_to_string(repo("config/scenarios/degraded_crossing.toml")).expect("scenario");
-    let simulated = common::truth_check::Simulated::new("evaluate-degraded", &text);
-    let config = simulated.config(
-        "trusted.toml",
-        &format!(
-            "{}\n[cpm_conventions.default]\nreference_point = \"trust\"\n",
-            std::fs::read_to_string(repo(CONFIG)).expect("config")
-        ),
-    );
-    let output = v2xgw(&[
-        "replay",
-        &simulated.pcap,
-        "--config",
-        &config,
-        "--per-source-sets",
-        "--ndjson",
-        "-",
-    ]);
-    assert!(output.status.success(), "{}", output.stderr);
+    let (simulated, output) = replayed_trusted("degraded_crossing");
     let summary: Value = serde_json::from_str(
         output
             .stderr
@@ -400,26 +381,7 @@ fn the_degraded_crossing_holds_every_actor_but_in_the_biased_sender_s_sets() {
 fn complementary_senders_give_a_fused_set_smaller_than_either() {
     // Two senders at right angles to a parked van, each long across its line of sight: the
     // fused set is about their intersection.
-    let text =
-        std::fs::read_to_string(repo("config/scenarios/complementary.toml")).expect("scenario");
-    let simulated = common::truth_check::Simulated::new("evaluate-complementary", &text);
-    let config = simulated.config(
-        "trusted.toml",
-        &format!(
-            "{}\n[cpm_conventions.default]\nreference_point = \"trust\"\n",
-            std::fs::read_to_string(repo(CONFIG)).expect("config")
-        ),
-    );
-    let output = v2xgw(&[
-        "replay",
-        &simulated.pcap,
-        "--config",
-        &config,
-        "--per-source-sets",
-        "--ndjson",
-        "-",
-    ]);
-    assert!(output.status.success(), "{}", output.stderr);
+    let (simulated, output) = replayed_trusted("complementary");
     assert_fused_never_larger(&output.stdout, 100);
     let fused = simulated.config("fused.ndjson", &output.stdout);
     let out = v2xgw(&["evaluate", "--truth", &simulated.truth, &fused, "--json"]);
@@ -450,4 +412,30 @@ fn complementary_senders_give_a_fused_set_smaller_than_either() {
     );
     assert!(van("fused", "mean_area_m2") < 0.75 * smaller_area);
     assert!(van("fused", "centre_rmse_m") < 0.5 * smaller_rmse);
+}
+
+/// `config/scenarios/NAME.toml` simulated, and replayed with per-source sets and every
+/// sender's reference points trusted (the scenarios' senders label them right).
+fn replayed_trusted(name: &str) -> (common::truth_check::Simulated, common::Output) {
+    let text =
+        std::fs::read_to_string(repo(&format!("config/scenarios/{name}.toml"))).expect("scenario");
+    let simulated = common::truth_check::Simulated::new(&format!("evaluate-{name}"), &text);
+    let config = simulated.config(
+        "trusted.toml",
+        &format!(
+            "{}\n[cpm_conventions.default]\nreference_point = \"trust\"\n",
+            std::fs::read_to_string(repo(CONFIG)).expect("config")
+        ),
+    );
+    let output = v2xgw(&[
+        "replay",
+        &simulated.pcap,
+        "--config",
+        &config,
+        "--per-source-sets",
+        "--ndjson",
+        "-",
+    ]);
+    assert!(output.status.success(), "{}", output.stderr);
+    (simulated, output)
 }
