@@ -106,3 +106,21 @@ fn malformed_and_random_datagrams_leave_the_good_output_unchanged() {
         accounting["dropped"]
     );
 }
+
+#[test]
+fn a_file_named_on_the_command_line_holds_one_replay_s_output() {
+    let path =
+        std::env::temp_dir().join(format!("v2xgw-replay-twice-{}.ndjson", std::process::id()));
+    let file = path.to_str().expect("utf-8");
+    let once = replay(CAPTURE, CONFIG);
+    for _ in 0..2 {
+        let out = v2xgw(&["replay", CAPTURE, "--config", CONFIG, "--ndjson", file]);
+        assert!(out.status.success(), "{}", out.stderr);
+    }
+    let written = std::fs::read_to_string(&path).expect("output file");
+    std::fs::remove_file(&path).ok();
+    assert_eq!(
+        written, once.stdout,
+        "the second replay appended to the first"
+    );
+}

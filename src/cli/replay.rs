@@ -27,8 +27,8 @@ pub struct Args {
     /// Replay speed: `max` (as fast as possible) or a factor of real time (1.0: as captured).
     #[arg(long, default_value = "max")]
     speed: Speed,
-    /// Where fused objects go: `-` for stdout or a file; default the config's
-    /// `outputs.ndjson`.
+    /// Where fused objects go: `-` for stdout or a file (truncated first); default the
+    /// config's `outputs.ndjson` (appended to).
     #[arg(long)]
     ndjson: Option<String>,
     /// Give each source of a fused object its own track's sets, whatever the config's
@@ -73,6 +73,15 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
     let frames = read_capture(&bytes).with_context(|| args.capture.display().to_string())?;
     let mut pipeline = Pipeline::new(&config).map_err(anyhow::Error::msg)?;
     let destination = args.ndjson.as_deref().unwrap_or(&config.outputs.ndjson);
+    // A file named here holds this replay's output only (the configured one is appended to,
+    // as the daemon does).
+    if let Some(path) = args
+        .ndjson
+        .as_deref()
+        .filter(|p| !matches!(*p, "-" | "stdout"))
+    {
+        std::fs::File::create(path).with_context(|| format!("truncating {path}"))?;
+    }
     let mut sink = NdjsonSink::open(destination, config.outputs.rotate_bytes)
         .with_context(|| format!("opening {destination}"))?;
     let progress = progress_bar(frames.len() as u64);
