@@ -5,7 +5,8 @@
 //! (prediction of every track, association, fusion, occupancy, ego frame).
 //!
 //! `cargo bench --bench pipeline`; datagrams/s = 250 / (time of `replay/all`, which feeds the
-//! captured frames as `v2xgw replay` does).
+//! captured frames as `v2xgw replay` does); the busy junction's speed-up over real time =
+//! 10 s / (time of `replay/busy_junction_10s`).
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use v2xgw::config;
@@ -19,6 +20,26 @@ fn frames() -> Vec<CapturedFrame> {
     let root = env!("CARGO_MANIFEST_DIR");
     let bytes =
         std::fs::read(format!("{root}/fixtures/scenario/bench_10_objects.pcap")).expect("capture");
+    read_capture(&bytes).expect("pcap")
+}
+
+/// The frames of `config/scenarios/busy_junction.toml` (10 s, 22 road users, four CPM
+/// senders), simulated into a scratch directory.
+fn busy_junction_frames() -> Vec<CapturedFrame> {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let scenario =
+        v2xgw_sim::Scenario::read(format!("{root}/config/scenarios/busy_junction.toml").as_ref())
+            .expect("scenario");
+    let dir = std::env::temp_dir().join(format!("v2xgw-bench-junction-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let options = v2xgw_sim::Options {
+        pcap: dir.join("junction.pcap"),
+        truth: dir.join("junction.truth.ndjson"),
+        seed: None,
+    };
+    v2xgw_sim::run(&scenario, &options).expect("simulated");
+    let bytes = std::fs::read(&options.pcap).expect("capture");
+    std::fs::remove_dir_all(&dir).ok();
     read_capture(&bytes).expect("pcap")
 }
 
@@ -89,6 +110,19 @@ fn bench(c: &mut Criterion) {
                 .map(|m| view(&m).objects.len())
                 .sum::<usize>()
         })
+    });
+    group.finish();
+
+    // The busy junction: 10 s of data; real time over this is the replay's speed-up.
+    let junction = busy_junction_frames();
+    let mut group = c.benchmark_group("replay");
+    group.sample_size(10);
+    group.bench_function("busy_junction_10s", |b| {
+        b.iter_batched(
+            || Pipeline::new(&config).expect("pipeline"),
+            |mut pipeline| replay(&mut pipeline, &junction),
+            BatchSize::SmallInput,
+        )
     });
     group.finish();
 
