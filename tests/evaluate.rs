@@ -24,12 +24,45 @@ fn evaluated(capture: &str, truth: &str, config: &str, name: &str) -> Value {
     ));
     std::fs::write(&fused, &output.stdout).expect("write fused");
     let fused = fused.to_str().expect("utf-8").to_owned();
-    let evaluated = v2xgw(&["evaluate", "--truth", truth, &fused, "--json"]);
-    assert!(evaluated.status.success(), "{}", evaluated.stderr);
+    let json = evaluation(truth, &fused, &[]);
     let table = v2xgw(&["evaluate", "--truth", truth, &fused]);
     println!("{}", table.stdout);
     std::fs::remove_file(&fused).ok();
-    serde_json::from_str(evaluated.stdout.trim()).expect("JSON")
+    json
+}
+
+/// `v2xgw replay CAPTURE --config CONFIG --per-source-sets` to stdout (it must succeed).
+fn replayed_per_source(capture: &str, config: &str) -> common::Output {
+    let output = v2xgw(&[
+        "replay",
+        capture,
+        "--config",
+        config,
+        "--per-source-sets",
+        "--ndjson",
+        "-",
+    ]);
+    assert!(output.status.success(), "{}", output.stderr);
+    output
+}
+
+/// `v2xgw evaluate --json` of the published objects in the file `fused` against `truth`,
+/// with `extra` arguments.
+fn evaluation(truth: &str, fused: &str, extra: &[&str]) -> Value {
+    let mut args = vec!["evaluate", "--truth", truth, fused, "--json"];
+    args.extend(extra);
+    let out = v2xgw(&args);
+    assert!(out.status.success(), "{}", out.stderr);
+    serde_json::from_str(out.stdout.trim()).expect("JSON")
+}
+
+/// Asserts that every row of `evaluation` (actor and source) holds its actor in the state
+/// and occupancy sets of every object it has.
+fn assert_every_row_holds_its_actor(evaluation: &Value) {
+    for r in evaluation["actors"].as_array().expect("rows") {
+        assert_eq!(r["state_contained"], r["objects"], "{r}");
+        assert_eq!(r["occupancy_contained"], r["objects"], "{r}");
+    }
 }
 
 #[test]
@@ -187,10 +220,7 @@ fn per_source_sets_follow_the_schema_and_every_source_holds_the_truth() {
             .unwrap_or_else(|| panic!("no row {actor}/{source}"))
     };
     // Every source of every actor holds the truth at every step it contributes.
-    for r in rows {
-        assert_eq!(r["state_contained"], r["objects"], "{r}");
-        assert_eq!(r["occupancy_contained"], r["objects"], "{r}");
-    }
+    assert_every_row_holds_its_actor(&evaluation);
     // The paper's crossing: the ego sees the parked car itself; the pedestrian only the SV
     // and the RSU see. The fused set of each is smaller than any one source's on average.
     for (actor, sources) in [
@@ -257,29 +287,15 @@ fn the_busy_junction_holds_every_actor_in_every_source_s_and_the_fused_sets() {
     let text =
         std::fs::read_to_string(repo("config/scenarios/busy_junction.toml")).expect("scenario");
     let simulated = common::truth_check::Simulated::new("evaluate-junction", &text);
-    let output = v2xgw(&[
-        "replay",
-        &simulated.pcap,
-        "--config",
-        CONFIG,
-        "--per-source-sets",
-        "--ndjson",
-        "-",
-    ]);
-    assert!(output.status.success(), "{}", output.stderr);
+    let output = replayed_per_source(&simulated.pcap, CONFIG);
     assert_fused_never_larger(&output.stdout, 1500);
     let fused = simulated.config("fused.ndjson", &output.stdout);
-    let evaluated = v2xgw(&["evaluate", "--truth", &simulated.truth, &fused, "--json"]);
-    assert!(evaluated.status.success(), "{}", evaluated.stderr);
-    let evaluation: Value = serde_json::from_str(evaluated.stdout.trim()).expect("JSON");
+    let evaluation = evaluation(&simulated.truth, &fused, &[]);
     let rows = evaluation["actors"].as_array().expect("rows");
     let actors: std::collections::BTreeSet<&str> =
         rows.iter().map(|r| r["actor"].as_str().unwrap()).collect();
     assert!(actors.len() >= 20, "{} actors", actors.len());
-    for r in rows {
-        assert_eq!(r["state_contained"], r["objects"], "{r}");
-        assert_eq!(r["occupancy_contained"], r["objects"], "{r}");
-    }
+    assert_every_row_holds_its_actor(&evaluation);
     // Every actor but the ego (never published) is in the picture.
     for r in rows
         .iter()
@@ -299,16 +315,7 @@ fn docs_evaluation_md_shows_what_evaluate_prints_for_the_crossing() {
     // The default configuration's table in docs/evaluation.md is the output of its three
     // commands (here on the bundled capture, which `v2xgw simulate` makes byte for byte).
     let doc = std::fs::read_to_string(repo("docs/evaluation.md")).expect("docs/evaluation.md");
-    let output = v2xgw(&[
-        "replay",
-        CAPTURE,
-        "--config",
-        CONFIG,
-        "--per-source-sets",
-        "--ndjson",
-        "-",
-    ]);
-    assert!(output.status.success(), "{}", output.stderr);
+    let output = replayed_per_source(CAPTURE, CONFIG);
     let fused =
         std::env::temp_dir().join(format!("v2xgw-evaluate-doc-{}.ndjson", std::process::id()));
     std::fs::write(&fused, &output.stdout).expect("write fused");
@@ -328,15 +335,7 @@ fn the_degraded_crossing_holds_every_actor_but_in_the_biased_sender_s_sets() {
     // reference points trusted: `unknown` ones would hide 2.4 m of the bias (see
     // tests/conventions.rs).
     let (simulated, output) = replayed_trusted("degraded_crossing");
-    let summary: Value = serde_json::from_str(
-        output
-            .stderr
-            .lines()
-            .rev()
-            .find(|l| l.starts_with('{'))
-            .expect("summary"),
-    )
-    .expect("JSON");
+    let summary = output.summary();
     let decoded = summary["accounting"]["decoded"]
         .as_object()
         .expect("decoded")
@@ -346,17 +345,8 @@ fn the_degraded_crossing_holds_every_actor_but_in_the_biased_sender_s_sets() {
     assert!(decoded < 500, "{decoded} messages: the losses are missing");
     assert_eq!(summary["senders"]["1003"]["suspect"], true, "{summary}");
     let fused = simulated.config("fused.ndjson", &output.stdout);
-    let evaluate = |excluded: &[&str]| -> Value {
-        let mut args = vec!["evaluate", "--truth", &simulated.truth, &fused, "--json"];
-        for station in excluded {
-            args.extend(["--exclude-station", station]);
-        }
-        let out = v2xgw(&args);
-        assert!(out.status.success(), "{}", out.stderr);
-        serde_json::from_str(out.stdout.trim()).expect("JSON")
-    };
     // The biased sender's own sets miss; without them every set holds its actor.
-    let all = evaluate(&[]);
+    let all = evaluation(&simulated.truth, &fused, &[]);
     let biased_misses: u64 = all["actors"]
         .as_array()
         .unwrap()
@@ -365,12 +355,11 @@ fn the_degraded_crossing_holds_every_actor_but_in_the_biased_sender_s_sets() {
         .map(|r| r["objects"].as_u64().unwrap() - r["state_contained"].as_u64().unwrap())
         .sum();
     assert!(biased_misses > 0, "the biased sender's sets hold the truth");
-    let without = evaluate(&["1003"]);
+    let without = evaluation(&simulated.truth, &fused, &["--exclude-station", "1003"]);
     assert_eq!(without["mixed"], 0);
     assert_eq!(without["unmatched"], 0);
+    assert_every_row_holds_its_actor(&without);
     for r in without["actors"].as_array().unwrap() {
-        assert_eq!(r["state_contained"], r["objects"], "{r}");
-        assert_eq!(r["occupancy_contained"], r["objects"], "{r}");
         if r["actor"] != "ev" && r["source"] == "fused" {
             assert!(r["steps"].as_u64().unwrap() > 80, "{r}");
         }
@@ -384,13 +373,9 @@ fn complementary_senders_give_a_fused_set_smaller_than_either() {
     let (simulated, output) = replayed_trusted("complementary");
     assert_fused_never_larger(&output.stdout, 100);
     let fused = simulated.config("fused.ndjson", &output.stdout);
-    let out = v2xgw(&["evaluate", "--truth", &simulated.truth, &fused, "--json"]);
-    let evaluation: Value = serde_json::from_str(out.stdout.trim()).expect("JSON");
+    let evaluation = evaluation(&simulated.truth, &fused, &[]);
+    assert_every_row_holds_its_actor(&evaluation);
     let rows = evaluation["actors"].as_array().expect("rows");
-    for r in rows {
-        assert_eq!(r["state_contained"], r["objects"], "{r}");
-        assert_eq!(r["occupancy_contained"], r["objects"], "{r}");
-    }
     let van = |source: &str, key: &str| {
         rows.iter()
             .find(|r| r["actor"] == "van" && r["source"] == source)
@@ -427,15 +412,6 @@ fn replayed_trusted(name: &str) -> (common::truth_check::Simulated, common::Outp
             std::fs::read_to_string(repo(CONFIG)).expect("config")
         ),
     );
-    let output = v2xgw(&[
-        "replay",
-        &simulated.pcap,
-        "--config",
-        &config,
-        "--per-source-sets",
-        "--ndjson",
-        "-",
-    ]);
-    assert!(output.status.success(), "{}", output.stderr);
+    let output = replayed_per_source(&simulated.pcap, &config);
     (simulated, output)
 }
