@@ -179,13 +179,25 @@ pub fn fuse_tracks(
         let footprint = Footprint { length, width };
         // Every agreeing member's set holds the truth too: with the common footprint, its
         // occupancy is another sound bound, smaller where its set lies better with the box.
+        // A lone member is the fused set with the common heading already.
+        let members = if agreeing.len() > 1 {
+            agreeing.len()
+        } else {
+            0
+        };
         let candidates = [(&fused_set, &heading)]
             .into_iter()
-            .chain(member_headings.iter().map(|h| (&fused_set, h)))
+            .chain(
+                member_headings
+                    .iter()
+                    .take(members)
+                    .map(|h| (&fused_set, h)),
+            )
             .chain(
                 agreeing
                     .iter()
                     .zip(&member_headings)
+                    .take(members)
                     .map(|(&i, h)| (&estimates[i].set, h)),
             );
         let occupied = smallest_occupancy(candidates, &footprint, context.reduction_order)?;
@@ -538,18 +550,29 @@ fn smallest_occupancy<'a>(
     footprint: &Footprint,
     order: usize,
 ) -> Result<Zonotope, String> {
-    let mut best: Option<(f64, Zonotope)> = None;
-    for (set, heading) in candidates {
-        let occupied = occupancy(set, footprint, heading)
+    let mut occupancies = candidates.into_iter().map(|(set, heading)| {
+        occupancy(set, footprint, heading)
             .and_then(|z| z.reduce_girard(order))
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| e.to_string())
+    });
+    let mut best = occupancies
+        .next()
+        .ok_or_else(|| "an occupancy needs a state set and a heading".to_owned())??;
+    // Areas only where there is a choice (most road users have one source).
+    let mut best_area = None;
+    for occupied in occupancies {
+        let occupied = occupied?;
+        let smallest = match best_area {
+            Some(area) => area,
+            None => *best_area.insert(best.area().map_err(|e| e.to_string())?),
+        };
         let area = occupied.area().map_err(|e| e.to_string())?;
-        if best.as_ref().is_none_or(|(smallest, _)| area < *smallest) {
-            best = Some((area, occupied));
+        if area < smallest {
+            best = occupied;
+            best_area = Some(area);
         }
     }
-    best.map(|(_, z)| z)
-        .ok_or_else(|| "an occupancy needs a state set and a heading".to_owned())
+    Ok(best)
 }
 
 /// A source's own sets at the step: its track's predicted state set and the occupancy of
