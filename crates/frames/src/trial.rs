@@ -250,8 +250,6 @@ struct FieldTrial<T> {
     of: fn(&CpmConventions) -> T,
     allowed: ReadingSet<T>,
     failures: [u32; 4],
-    decided: bool,
-    none_fits: bool,
 }
 
 impl<T: Named> FieldTrial<T> {
@@ -261,8 +259,6 @@ impl<T: Named> FieldTrial<T> {
             of,
             allowed,
             failures: [0; 4],
-            decided: allowed.len() <= 1,
-            none_fits: false,
         }
     }
 
@@ -270,22 +266,35 @@ impl<T: Named> FieldTrial<T> {
         T::ALL.iter().position(|v| *v == value).unwrap_or(0)
     }
 
+    /// The allowed readings that failed often enough to be ruled out.
+    fn ruled_out(&self) -> ReadingSet<T> {
+        self.allowed
+            .iter()
+            .filter(|v| self.failures[Self::index(*v)] < RULED_OUT_AFTER)
+            .fold(self.allowed, ReadingSet::without)
+    }
+
+    /// Whether the data ruled out every allowed reading.
+    fn none_fits(&self) -> bool {
+        !self.allowed.is_empty() && self.ruled_out() == self.allowed
+    }
+
+    /// Whether the field is no longer tried: one reading left, or none fits.
+    fn settled(&self) -> bool {
+        self.allowed.len() - self.ruled_out().len() <= 1
+    }
+
     /// The readings not ruled out, or every allowed one if all are (the data fit none).
     fn remaining(&self) -> ReadingSet<T> {
-        let left = self
-            .allowed
-            .iter()
-            .filter(|v| self.failures[Self::index(*v)] >= RULED_OUT_AFTER)
-            .fold(self.allowed, ReadingSet::without);
-        if left.is_empty() {
+        if self.none_fits() {
             self.allowed
         } else {
-            left
+            self.ruled_out()
+                .iter()
+                .fold(self.allowed, ReadingSet::without)
         }
     }
 
-    /// Counts a failed test of `value`; the field's news, if this decides it or shows no
-    /// reading fits.
     /// Counts the readings left that fail `results` (every combination with them fails);
     /// the field's news.
     fn test(&mut self, results: &[(CpmConventions, bool)]) -> Vec<TrialNews> {
@@ -303,42 +312,26 @@ impl<T: Named> FieldTrial<T> {
         failing.into_iter().filter_map(|v| self.fail(v)).collect()
     }
 
+    /// Counts a failed test of `value`; the field's news, if this decides it or shows no
+    /// reading fits.
     fn fail(&mut self, value: T) -> Option<TrialNews> {
-        let field = self.name;
-        if self.decided || self.none_fits || !self.allowed.contains(value) {
+        if self.settled() || !self.allowed.contains(value) {
             return None;
         }
         self.failures[Self::index(value)] += 1;
-        let left = self
-            .allowed
-            .iter()
-            .filter(|v| self.failures[Self::index(*v)] < RULED_OUT_AFTER)
-            .count();
-        let ruled_out = self
-            .allowed
-            .iter()
-            .filter(|v| self.failures[Self::index(*v)] >= RULED_OUT_AFTER)
-            .map(|v| v.name())
-            .collect();
-        match left {
-            1 => {
-                self.decided = true;
-                Some(TrialNews {
-                    field,
-                    reading: self.remaining().only().map(|v| v.name()),
-                    ruled_out,
-                })
-            }
-            0 => {
-                self.none_fits = true;
-                Some(TrialNews {
-                    field,
-                    reading: None,
-                    ruled_out,
-                })
-            }
-            _ => None,
+        if !self.settled() {
+            return None;
         }
+        let reading = if self.none_fits() {
+            None
+        } else {
+            self.remaining().only().map(|v| v.name())
+        };
+        Some(TrialNews {
+            field: self.name,
+            reading,
+            ruled_out: self.ruled_out().names(),
+        })
     }
 
     fn report(&self) -> (&'static str, FieldReport) {
@@ -350,7 +343,7 @@ impl<T: Named> FieldTrial<T> {
                 .iter()
                 .map(|v| (v.name(), self.failures[Self::index(v)]))
                 .collect(),
-            none_fits: self.none_fits,
+            none_fits: self.none_fits(),
         };
         (self.name, report)
     }
