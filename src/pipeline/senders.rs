@@ -321,34 +321,31 @@ impl Senders {
             // Beyond the table: every reading, untried.
             return CpmCandidates::of(readings, rsu);
         };
-        let stale = health
-            .readings
-            .as_ref()
-            .is_none_or(|t| t.readings != *readings || t.rsu != rsu);
-        if stale {
-            health.readings = Some(Trial {
+        let trial = match &mut health.readings {
+            Some(trial) if trial.readings == *readings && trial.rsu == rsu => trial,
+            slot => slot.insert(Trial {
                 readings: *readings,
                 rsu,
                 trial: ConventionTrial::new(readings, rsu),
                 decided_its_ms: BTreeMap::new(),
                 tested_ms: None,
-            });
-        }
-        health.readings.as_ref().map_or_else(
-            || CpmCandidates::of(readings, rsu),
-            |t| t.trial.candidates(),
-        )
+            }),
+        };
+        trial.trial.candidates()
+    }
+
+    /// The trial of `station_id`'s readings, once it sent a CPM v1 object.
+    fn trial_mut(&mut self, station_id: u32) -> Option<&mut Trial> {
+        self.health
+            .get_mut(&station_id)
+            .and_then(|h| h.readings.as_mut())
     }
 
     /// Whether the objects of `station_id`'s message received at `now_ms` are to be tested:
     /// one message in every [`TEST_EVERY_MS`] (each test predicts every track near), and only
     /// while some field is pending.
     pub fn test_due(&mut self, station_id: u32, now_ms: f64) -> bool {
-        let Some(trial) = self
-            .health
-            .get_mut(&station_id)
-            .and_then(|h| h.readings.as_mut())
-        else {
+        let Some(trial) = self.trial_mut(station_id) else {
             return false;
         };
         let due = !trial.trial.candidates().decided()
@@ -369,11 +366,7 @@ impl Senders {
         results: &[(CpmConventions, bool)],
         now_ms: f64,
     ) {
-        let Some(trial) = self
-            .health
-            .get_mut(&station_id)
-            .and_then(|h| h.readings.as_mut())
-        else {
+        let Some(trial) = self.trial_mut(station_id) else {
             return;
         };
         for news in trial.trial.record(results) {
