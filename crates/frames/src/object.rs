@@ -66,8 +66,11 @@ pub fn read_object(
     time: MeasurementTimeSign,
     axes: StripAxes,
 ) -> Result<ReadObject, FramesError> {
-    let combinations = candidates.combinations(time);
-    if object.frame == ObjectFrame::EastNorthAtReference || combinations.len() <= 1 {
+    let combinations = match object.frame {
+        ObjectFrame::SenderReferencePoint => candidates.combinations(time),
+        ObjectFrame::EastNorthAtReference => Vec::new(),
+    };
+    if combinations.len() <= 1 {
         let conventions = combinations.first().copied().unwrap_or(CpmConventions {
             measurement_time: time,
             ..CpmConventions::default()
