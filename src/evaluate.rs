@@ -251,10 +251,26 @@ impl Sums {
     }
 }
 
-/// The row name of the fused estimates.
-pub const FUSED: &str = "fused";
-/// The row name of the ego's own perception.
-pub const LOCAL: &str = "local";
+/// Whose estimates a row holds, in the order rows are reported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Row {
+    /// The published (fused) objects.
+    Fused,
+    /// The ego's own perception.
+    Local,
+    /// A sender's track, by station id.
+    Station(u32),
+}
+
+impl std::fmt::Display for Row {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Row::Fused => f.write_str("fused"),
+            Row::Local => f.write_str("local"),
+            Row::Station(id) => write!(f, "{id}"),
+        }
+    }
+}
 
 /// Who each (station, object id) of a CPM is, from the truth's messages up to a step: a
 /// track outlives the message that last reported its object (lost messages, slower senders).
@@ -302,7 +318,8 @@ pub fn evaluate(
         .map(|(i, s)| (s.timestamp_its_ms, i))
         .collect();
     let start_ms = truth.first().map_or(0.0, |s| s.timestamp_its_ms as f64);
-    let mut sums: BTreeMap<(String, String), Sums> = BTreeMap::new();
+    // Per actor name, per row.
+    let mut sums: BTreeMap<String, BTreeMap<Row, Sums>> = BTreeMap::new();
     let (mut mixed, mut unmatched) = (0, 0);
     let mut reported = Reported::default();
     let mut learned = 0;
@@ -356,7 +373,9 @@ pub fn evaluate(
             local: object.sources.iter().any(|s| s.local),
         };
         if !with_excluded {
-            sums.entry((user.name.clone(), FUSED.to_owned()))
+            sums.entry(user.name.clone())
+                .or_default()
+                .entry(Row::Fused)
                 .or_default()
                 .add(user, &fused, index, t_s);
         }
@@ -368,9 +387,9 @@ pub fn evaluate(
                 continue;
             }
             let row = if source.local {
-                LOCAL.to_owned()
+                Row::Local
             } else {
-                source.station_id.to_string()
+                Row::Station(source.station_id)
             };
             let estimate = ActorEstimate {
                 state: &sets.state_enu,
@@ -378,7 +397,9 @@ pub fn evaluate(
                 fused_id: object.fused_id,
                 local: source.local,
             };
-            sums.entry((user.name.clone(), row))
+            sums.entry(user.name.clone())
+                .or_default()
+                .entry(row)
                 .or_default()
                 .add(user, &estimate, index, t_s);
         }
@@ -389,18 +410,11 @@ pub fn evaluate(
         .map(|s| s.road_users.as_slice())
         .unwrap_or_default()
     {
-        let fused = sums
-            .remove(&(user.name.clone(), FUSED.to_owned()))
-            .unwrap_or_default();
-        actors.push(report(user, FUSED, fused));
-        let mut rows: Vec<(String, Sums)> = Vec::new();
-        while let Some(key) = sums.keys().find(|(name, _)| *name == user.name).cloned() {
-            let sum = sums.remove(&key).unwrap_or_default();
-            rows.push((key.1, sum));
-        }
-        // The ego's own perception first, then the senders by station id.
-        rows.sort_by_key(|(row, _)| (row != LOCAL, row.parse::<u64>().unwrap_or(0)));
-        actors.extend(rows.into_iter().map(|(row, sum)| report(user, &row, sum)));
+        // The fused row even if never published, then the ego's own perception, then the
+        // senders by station id.
+        let mut rows = sums.remove(&user.name).unwrap_or_default();
+        rows.entry(Row::Fused).or_default();
+        actors.extend(rows.into_iter().map(|(row, sum)| report(user, row, sum)));
     }
     Evaluation {
         actors,
@@ -410,7 +424,7 @@ pub fn evaluate(
 }
 
 /// The figures of `user`'s `source` row from its sums.
-fn report(user: &TruthRoadUser, source: &str, sum: Sums) -> ActorReport {
+fn report(user: &TruthRoadUser, source: Row, sum: Sums) -> ActorReport {
     let n = sum.objects.max(1) as f64;
     let footprint_m2 = user.length_m * user.width_m;
     let mut last_id = None;
@@ -423,7 +437,7 @@ fn report(user: &TruthRoadUser, source: &str, sum: Sums) -> ActorReport {
     }
     ActorReport {
         actor: user.name.clone(),
-        source: source.to_owned(),
+        source: source.to_string(),
         steps: sum.ids.len(),
         objects: sum.objects,
         state_contained: sum.state_contained,
