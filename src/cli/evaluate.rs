@@ -2,11 +2,10 @@
 //! users of a replay (its
 //! NDJSON output) against the scenario's ground truth, per actor (see `v2xgw::evaluate`).
 
-use std::io::BufRead;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use v2xgw::evaluate::{evaluate, PublishedObject};
+use v2xgw::evaluate::{evaluate, read_ndjson};
 
 /// Arguments of `v2xgw evaluate`.
 #[derive(Debug, clap::Args)]
@@ -32,23 +31,13 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
     let truth = v2xgw_sim::truth::read_ndjson(std::io::BufReader::new(file))
         .with_context(|| format!("reading {truth_name}"))?;
     let fused_name = args.fused.display().to_string();
-    let reader: Box<dyn BufRead> = if fused_name == "-" {
-        Box::new(std::io::stdin().lock())
+    let published = if fused_name == "-" {
+        read_ndjson(std::io::stdin().lock(), &fused_name)?
     } else {
         let file =
             std::fs::File::open(&args.fused).with_context(|| format!("opening {fused_name}"))?;
-        Box::new(std::io::BufReader::new(file))
+        read_ndjson(std::io::BufReader::new(file), &fused_name)?
     };
-    let mut published = Vec::new();
-    for (index, line) in reader.lines().enumerate() {
-        let line = line.with_context(|| format!("reading {fused_name}"))?;
-        if line.trim().is_empty() {
-            continue;
-        }
-        let object: PublishedObject = serde_json::from_str(&line)
-            .with_context(|| format!("{fused_name}:{}: not a published object", index + 1))?;
-        published.push(object);
-    }
     let evaluation = evaluate(&truth, &published, &args.excluded);
     if args.json {
         println!("{}", serde_json::to_string(&evaluation)?);
