@@ -9,3 +9,4 @@ pub mod daemon;
 pub mod evaluate;
 pub mod outputs;
 pub mod pipeline;
+pub mod render;

@@ -2,10 +2,11 @@
 //! users of a replay (its
 //! NDJSON output) against the scenario's ground truth, per actor (see `v2xgw::evaluate`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use v2xgw::evaluate::{evaluate, read_ndjson};
+use v2xgw::evaluate::{evaluate, read_ndjson, PublishedObject};
+use v2xgw_sim::truth::TruthStep;
 
 /// Arguments of `v2xgw evaluate`.
 #[derive(Debug, clap::Args)]
@@ -26,18 +27,8 @@ pub struct Args {
 
 /// Prints the evaluation; succeeds when every published object was read.
 pub fn run(args: &Args) -> anyhow::Result<bool> {
-    let truth_name = args.truth.display().to_string();
-    let file = std::fs::File::open(&args.truth).with_context(|| format!("opening {truth_name}"))?;
-    let truth = v2xgw_sim::truth::read_ndjson(std::io::BufReader::new(file))
-        .with_context(|| format!("reading {truth_name}"))?;
-    let fused_name = args.fused.display().to_string();
-    let published = if fused_name == "-" {
-        read_ndjson(std::io::stdin().lock(), &fused_name)?
-    } else {
-        let file =
-            std::fs::File::open(&args.fused).with_context(|| format!("opening {fused_name}"))?;
-        read_ndjson(std::io::BufReader::new(file), &fused_name)?
-    };
+    let truth = read_truth(&args.truth)?;
+    let published = read_published(&args.fused)?;
     let evaluation = evaluate(&truth, &published, &args.excluded);
     if args.json {
         println!("{}", serde_json::to_string(&evaluation)?);
@@ -45,4 +36,22 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
         print!("{}", evaluation.table());
     }
     Ok(true)
+}
+
+/// Reads a ground truth file.
+pub(super) fn read_truth(path: &Path) -> anyhow::Result<Vec<TruthStep>> {
+    let name = path.display().to_string();
+    let file = std::fs::File::open(path).with_context(|| format!("opening {name}"))?;
+    v2xgw_sim::truth::read_ndjson(std::io::BufReader::new(file))
+        .with_context(|| format!("reading {name}"))
+}
+
+/// Reads published objects from an NDJSON file, or standard input for `-`.
+pub(super) fn read_published(path: &Path) -> anyhow::Result<Vec<PublishedObject>> {
+    let name = path.display().to_string();
+    if name == "-" {
+        return read_ndjson(std::io::stdin().lock(), &name);
+    }
+    let file = std::fs::File::open(path).with_context(|| format!("opening {name}"))?;
+    read_ndjson(std::io::BufReader::new(file), &name)
 }

@@ -4,6 +4,7 @@ mod check_config;
 mod decode;
 mod encode;
 mod evaluate;
+mod render;
 mod replay;
 mod run;
 mod simulate;
@@ -40,6 +41,8 @@ enum Command {
     Simulate(simulate::Args),
     /// Evaluate a replay's published road users against a scenario's ground truth, per actor.
     Evaluate(evaluate::Args),
+    /// Draw SVG scene maps and per-actor plots of a replay against a scenario's ground truth.
+    Render(render::Args),
 }
 
 impl Cli {
@@ -54,6 +57,7 @@ impl Cli {
             Command::Status(args) => status::run(&args),
             Command::Simulate(args) => simulate::run(&args),
             Command::Evaluate(args) => evaluate::run(&args),
+            Command::Render(args) => render::run(&args),
         };
         match result {
             Ok(true) => ExitCode::SUCCESS,

@@ -25,6 +25,17 @@ pub enum Row {
     Station(u32),
 }
 
+impl Row {
+    /// The row of a source's own estimates.
+    pub fn of(source: &PublishedSource) -> Self {
+        if source.local {
+            Row::Local
+        } else {
+            Row::Station(source.station_id)
+        }
+    }
+}
+
 impl std::fmt::Display for Row {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
@@ -250,14 +261,9 @@ pub fn match_published<'a>(
             if excluded.contains(&source.station_id) {
                 continue;
             }
-            let row = if source.local {
-                Row::Local
-            } else {
-                Row::Station(source.station_id)
-            };
             matched.samples.push(sample(
                 user,
-                row,
+                Row::of(source),
                 &sets.state_enu,
                 &sets.occupancy_enu,
                 source.local,

@@ -61,6 +61,13 @@ impl TruthRoadUser {
             ]
         })
     }
+
+    /// The centre of its box's front, m east and north: a vehicle station's reference point.
+    pub fn front_m(&self) -> [f64; 2] {
+        let (s, c) = v2xgw_frames::yaw_rad_from_heading_deg(self.heading_deg).sin_cos();
+        let half = self.length_m / 2.0;
+        [self.east_m + half * c, self.north_m + half * s]
+    }
 }
 
 /// Which road user a CPM's perceived object is.
