@@ -399,16 +399,69 @@ fn complementary_senders_give_a_fused_set_smaller_than_either() {
     assert!(van("fused", "centre_rmse_m") < 0.5 * smaller_rmse);
 }
 
+#[test]
+fn the_paper_s_table_i_scene_holds_both_actors_with_fused_sets_below_every_source_s() {
+    // The paper's test-track run as inferred (config/scenarios/README.md), its senders' CPM v1
+    // readings declared as the paper's system knew them.
+    let (simulated, output) = replayed_declaring("paper_table1", LITERAL);
+    assert_fused_never_larger(&output.stdout, 190);
+    let fused = simulated.config("fused.ndjson", &output.stdout);
+    let evaluation = evaluation(&simulated.truth, &fused, &[]);
+    assert_every_row_holds_its_actor(&evaluation);
+    let table = v2xgw(&["evaluate", "--truth", &simulated.truth, &fused]).stdout;
+    let doc = std::fs::read_to_string(repo("docs/evaluation.md")).expect("docs/evaluation.md");
+    assert!(
+        doc.contains(table.trim()),
+        "docs/evaluation.md is out of date; the paper scene's table is now:\n{table}"
+    );
+    let rows = evaluation["actors"].as_array().expect("rows");
+    for actor in ["sv", "rsu"] {
+        let of = |source: &str| {
+            rows.iter()
+                .find(|r| r["actor"] == actor && r["source"] == source)
+                .unwrap_or_else(|| panic!("no {actor} row {source}"))
+        };
+        let fused = of("fused");
+        assert_eq!(fused["steps"], 99, "{fused}");
+        assert_eq!(
+            fused["first_local_s"], 0.1,
+            "{fused}: the ego sees it from the start"
+        );
+        for source in ["local", "1003", "2001"] {
+            let area = |r: &Value| r["mean_area_m2"].as_f64().unwrap();
+            assert!(
+                area(fused) < area(of(source)),
+                "{actor}: fused {fused} vs {}",
+                of(source)
+            );
+        }
+    }
+}
+
+/// Every CPM reading the TR's, as `[cpm_conventions]` keys.
+const LITERAL: &str = "velocity = \"relative\"\ndimensions = \"width_length\"\n\
+                       measurement_time = \"measured_minus_generated\"\n\
+                       yaw = \"counter_clockwise\"\nreference_point = \"trust\"";
+
 /// `config/scenarios/NAME.toml` simulated, and replayed with per-source sets and every
 /// sender's reference points trusted (the scenarios' senders label them right).
 fn replayed_trusted(name: &str) -> (common::truth_check::Simulated, common::Output) {
+    replayed_declaring(name, "reference_point = \"trust\"")
+}
+
+/// `config/scenarios/NAME.toml` simulated, and replayed with per-source sets and
+/// `[cpm_conventions.default]` `conventions` (TOML keys).
+fn replayed_declaring(
+    name: &str,
+    conventions: &str,
+) -> (common::truth_check::Simulated, common::Output) {
     let text =
         std::fs::read_to_string(repo(&format!("config/scenarios/{name}.toml"))).expect("scenario");
     let simulated = common::truth_check::Simulated::new(&format!("evaluate-{name}"), &text);
     let config = simulated.config(
-        "trusted.toml",
+        "declared.toml",
         &format!(
-            "{}\n[cpm_conventions.default]\nreference_point = \"trust\"\n",
+            "{}\n[cpm_conventions.default]\n{conventions}\n",
             std::fs::read_to_string(repo(CONFIG)).expect("config")
         ),
     );

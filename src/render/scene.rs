@@ -391,7 +391,7 @@ impl Scene<'_> {
         Ok(())
     }
 
-    /// Names beside the true boxes and the road-side units inside `window`.
+    /// Names east of the true boxes and the road-side units, inside `window`.
     fn draw_labels(&self, map: &mut Map<'_, '_>, window: &Window) -> anyhow::Result<()> {
         let font = ("sans-serif", LABEL_PX).into_font();
         let mut labels: Vec<(String, (f64, f64))> = self
@@ -399,13 +399,13 @@ impl Scene<'_> {
             .road_users
             .iter()
             .map(|u| {
-                let reach = u.length_m.max(u.width_m) / 2.0;
+                let east_edge = u.corners().iter().map(|c| c[0]).fold(u.east_m, f64::max);
                 let name = if u.station_id.is_some() && u.station_id == self.ego {
                     format!("{} (ego)", u.name)
                 } else {
                     u.name.clone()
                 };
-                (name, (u.east_m + reach + 0.5, u.north_m + reach * 0.3))
+                (name, (east_edge + 0.8, u.north_m))
             })
             .collect();
         labels.extend(self.units.iter().map(|(id, [e, n])| {
