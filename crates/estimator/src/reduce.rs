@@ -23,56 +23,58 @@ impl Zonotope {
         }
         let n = self.dim();
         let g = self.generators();
-        let is_nonzero = |c: &&[f64]| c.iter().any(|v| *v != 0.0);
         let columns = || g.as_slice().chunks_exact(n);
-        let nonzero = columns().filter(is_nonzero).count();
-        let max_gens = order * n;
-        if nonzero <= max_gens {
-            if nonzero == g.ncols() {
-                return Ok(self.clone());
-            }
-            let mut out = DMatrix::zeros(n, nonzero);
-            for (dst, src) in out
-                .as_mut_slice()
-                .chunks_exact_mut(n)
-                .zip(columns().filter(is_nonzero))
-            {
-                dst.copy_from_slice(src);
-            }
-            return Ok(Zonotope::from_parts(self.center().clone(), out));
-        }
-        let keep_count = max_gens - n;
-        // Score ||g||_1 - ||g||_inf; order: largest score first, ties by column index, a
-        // total order, so the kept set is deterministic.
-        let mut scored: Vec<(f64, usize)> = columns()
+        // One key per non-zero generator, sorting the largest score ||g||_1 - ||g||_inf first
+        // and equal scores by column index (a total order, so the kept set is deterministic):
+        // the score's bits complemented (a non-negative float orders as its bits) above the
+        // index.
+        let mut keys: Vec<u128> = columns()
             .enumerate()
-            .filter(|(_, c)| is_nonzero(c))
+            .filter(|(_, c)| c.iter().any(|v| *v != 0.0))
             .map(|(j, c)| {
                 let l1: f64 = c.iter().map(|v| v.abs()).sum();
                 let inf = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                (l1 - inf, j)
+                (u128::from(!(l1 - inf).to_bits()) << 64) | j as u128
             })
             .collect();
-        let by_score = |a: &(f64, usize), b: &(f64, usize)| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1));
-        if keep_count > 0 && keep_count < scored.len() {
-            scored.select_nth_unstable_by(keep_count - 1, by_score);
+        let column_of = |key: u128| key as u64 as usize;
+        let max_gens = order * n;
+        if keys.len() <= max_gens {
+            if keys.len() == g.ncols() {
+                return Ok(self.clone());
+            }
+            let mut out = Vec::with_capacity(keys.len() * n);
+            for &key in &keys {
+                out.extend_from_slice(g.column(column_of(key)).as_slice());
+            }
+            let out = DMatrix::from_vec(n, keys.len(), out);
+            return Ok(Zonotope::from_parts(self.center().clone(), out));
         }
-        let (kept, rest) = scored.split_at_mut(keep_count);
-        kept.sort_unstable_by_key(|s| s.1);
+        let keep_count = max_gens - n;
+        if keep_count > 0 {
+            keys.select_nth_unstable(keep_count - 1);
+        }
+        let mut kept = vec![false; g.ncols()];
+        for &key in &keys[..keep_count] {
+            kept[column_of(key)] = true;
+        }
+        // The kept generators in their order, then the box of the others (zero ones add
+        // nothing to it) on the axes where it is not zero.
+        let mut out = Vec::with_capacity(max_gens * n);
         let mut boxed = vec![0.0; n];
-        for &(_, j) in rest.iter() {
-            for (b, v) in boxed.iter_mut().zip(g.column(j).iter()) {
-                *b += v.abs();
+        for (c, &keep) in columns().zip(&kept) {
+            if keep {
+                out.extend_from_slice(c);
+            } else {
+                for (b, v) in boxed.iter_mut().zip(c) {
+                    *b += v.abs();
+                }
             }
         }
-        let box_rows: Vec<usize> = (0..n).filter(|&i| boxed[i] > 0.0).collect();
-        let mut out = DMatrix::zeros(n, kept.len() + box_rows.len());
-        for (k, &(_, j)) in kept.iter().enumerate() {
-            out.column_mut(k).copy_from(&g.column(j));
+        for (i, &b) in boxed.iter().enumerate().filter(|(_, b)| **b > 0.0) {
+            out.extend((0..n).map(|r| if r == i { b } else { 0.0 }));
         }
-        for (k, &i) in box_rows.iter().enumerate() {
-            out[(i, kept.len() + k)] = boxed[i];
-        }
+        let out = DMatrix::from_vec(n, out.len() / n, out);
         Ok(Zonotope::from_parts(self.center().clone(), out))
     }
 }
