@@ -344,6 +344,7 @@ fn the_degraded_crossing_holds_every_actor_but_in_the_biased_sender_s_sets() {
         .sum::<u64>();
     assert!(decoded < 500, "{decoded} messages: the losses are missing");
     assert_eq!(summary["senders"]["1003"]["suspect"], true, "{summary}");
+    assert_fused_never_larger(&output.stdout, 250);
     let fused = simulated.config("fused.ndjson", &output.stdout);
     // The biased sender's own sets miss; without them every set holds its actor.
     let all = evaluation(&simulated.truth, &fused, &[]);
