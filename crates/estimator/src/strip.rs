@@ -90,6 +90,29 @@ impl Strip {
         x.len() == self.h.len() && (self.h.dot(x) - self.y).abs() <= self.r
     }
 
+    /// This strip cut down to the slab `z` spans along `h` (the two meet: [`Strip::gap`]
+    /// <= 0): Z ∩ S is the same set, but a gain update ([`correct_with`]) can only narrow
+    /// the set along `h` to the strip's width, so the narrower strip corrects more. A strip
+    /// as wide as the set but off its centre cuts the set down to their overlap this way; as
+    /// it is, it would cut nothing. The slab is widened by a rounding margin (1e-9 relative),
+    /// so that a state on the set's edge stays inside.
+    fn within(&self, z: &Zonotope) -> Strip {
+        let centre = self.h.dot(z.center());
+        let half = z.half_width_along(self.h.as_slice());
+        let margin = 1e-9 * (centre.abs() + half + self.y.abs() + self.r);
+        let lo = (self.y - self.r).max(centre - half - margin);
+        let hi = (self.y + self.r).min(centre + half + margin);
+        if lo > hi {
+            // Only when rounding puts the two apart although `gap` found them meeting.
+            return self.clone();
+        }
+        Strip {
+            h: self.h.clone(),
+            y: 0.5 * (lo + hi),
+            r: 0.5 * (hi - lo),
+        }
+    }
+
     /// The gap between the strip and the set: |h^T c - y| - (sum_j |h^T g_j| + r), in the
     /// units of y. Positive means they are disjoint (the strip is inconsistent with the set).
     pub fn gap(&self, z: &Zonotope) -> Result<f64> {
@@ -121,11 +144,12 @@ pub struct Correction {
 /// sound (see [`correct_with`]); they differ in the size of the result.
 ///
 /// The default is [`Gain::GeneratorScaled`], not the design's F-radius gain, on this
-/// evidence (issue 5; `tests/monte_carlo.rs`, `monte_carlo_million_steps_is_sound`, seed 2,
-/// 733 scenarios, 1,000,068 corrected and 439,661 fused steps, the same scenarios for both
-/// gains): mean corrected position area 2.674 m^2 against 5.906 m^2 (-55 %), mean fused area
-/// 2.015 m^2 against 4.399 m^2 (-54 %), zero misses for both, every lie detected and no false
-/// alarm for both; over a 20,000 s single track the area settles at 3.4 m^2 against 7.6 m^2.
+/// evidence (`tests/monte_carlo.rs`, `monte_carlo_million_steps_is_sound`: 1,668 scenarios,
+/// 2,297,546 corrected and 1,000,493 fused steps, the same scenarios for both gains, strips
+/// cut to the predicted set first): mean corrected position area 1.132 m^2 against
+/// 5.040 m^2, mean fused area 0.927 m^2 against 3.740 m^2, zero misses for both, every lie
+/// detected and no false alarm for both; over a 20,000 s single track the area settles at
+/// 1.55 m^2 against 6.89 m^2.
 /// The F-radius gain minimises ||G'||_F, a 2-norm proxy that undercounts how many small
 /// generators add up in the worst case, so it is not the gain that minimises area.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -155,20 +179,25 @@ pub fn correct(z: &Zonotope, strips: &[Strip]) -> Result<Correction> {
 /// (d/dL ||G'||_F^2 = 0). When H P H^T + diag(r^2) is singular (exact strips on a flat
 /// set) the pseudo-inverse is used, which is still sound by the identity above.
 ///
+/// Each consistent strip is first cut to the slab Z spans along its h (Z ∩ S unchanged): the
+/// update narrows the set along h to at most the strip's width, so a strip as wide as the set
+/// would otherwise cut nothing off however far off-centre it lies (docs/tightening.md).
+///
 /// A strip with gap > 0 ([`Strip::gap`]) cannot contain a point of Z, so the true state
 /// violates it (or the set is wrong): it is reported in `inconsistent` and left out.
 pub fn correct_with(z: &Zonotope, strips: &[Strip], gain: Gain) -> Result<Correction> {
     let n = z.dim();
     let mut inconsistent = Vec::new();
-    let mut used = Vec::with_capacity(strips.len());
+    let mut tightened = Vec::with_capacity(strips.len());
     for (index, s) in strips.iter().enumerate() {
         let gap = s.gap(z)?;
         if gap > 0.0 {
             inconsistent.push(Inconsistency { index, gap });
         } else {
-            used.push(s);
+            tightened.push(s.within(z));
         }
     }
+    let used: Vec<&Strip> = tightened.iter().collect();
     if used.is_empty() {
         return Ok(Correction {
             set: z.clone(),

@@ -16,7 +16,7 @@ use v2xgw_frames::EgoPose;
 
 use super::classes::class_of_station;
 use super::senders::{Evidence, Senders, SuspectPolicy};
-use super::tracks::{station_key, TrackEntry, TrackTable};
+use super::tracks::{station_key, TrackEntry, TrackTable, STATION_ITSELF};
 use consensus::{box_hull, consensus, without, Consensus};
 pub use ego::EgoPrediction;
 use ego::{ego_set, ego_zonotope};
@@ -293,7 +293,8 @@ const EGO_BACKING: usize = 2;
 /// Per sender: its tracks at this step, those contested and those in conflict.
 ///
 /// A track is contested when a road user of its class that more sources back than its group
-/// (distinct senders, none of them suspect; the ego's own track counts as [`EGO_BACKING`])
+/// (distinct senders, none of them suspect, none a CPM v1 object whose sender's readings are
+/// still pending; the ego's own track counts as [`EGO_BACKING`])
 /// lies within `near_m` of it (between position boxes); in conflict when it could be none of
 /// those road users (no such set meets its own with size and heading bounds that meet too),
 /// or when its group agreed without it (`left_out`). One road user seen by two sources within their bounds
@@ -311,12 +312,28 @@ fn conflicts(
     let (keys, estimates) = (&step.keys, &step.estimates);
     let trusted =
         |source: u64| u32::try_from(source).is_ok_and(|id| !context.senders.is_suspect(id));
+    // A CPM v1 object of a sender whose readings are still pending is measured as the hull of
+    // every reading left: it meets road users it is not, so it backs none, and being grouped
+    // with it says nothing.
+    let informative: Vec<bool> = keys
+        .iter()
+        .map(|key| {
+            key.object == STATION_ITSELF
+                || u32::try_from(key.source).is_ok_and(|id| {
+                    context
+                        .senders
+                        .candidates_of(id)
+                        .is_none_or(|c| c.pending().is_empty())
+                })
+        })
+        .collect();
     // Per track: the number of distinct trusted senders in its group.
     let mut backing = vec![0usize; keys.len()];
     for group in groups {
         let mut sources: Vec<u64> = group
             .members
             .iter()
+            .filter(|&&m| informative[m])
             .map(|&m| keys[m].source)
             .filter(|&s| trusted(s))
             .collect();
@@ -337,6 +354,7 @@ fn conflicts(
         let own_backing = group
             .members
             .iter()
+            .filter(|&&m| informative[m])
             .map(|&m| keys[m].source)
             .collect::<std::collections::BTreeSet<_>>()
             .len();
@@ -387,7 +405,10 @@ fn conflicts(
                         others.push((set, prediction.entry, &prediction.heading));
                     }
                 }
-                let grouped = group.members.iter().any(|&m| keys[m].source != source);
+                let grouped = group
+                    .members
+                    .iter()
+                    .any(|&m| keys[m].source != source && informative[m]);
                 // A track grouped with another source's met it: no conflict to look for.
                 let mut could_be_one = grouped;
                 for (set, entry, heading) in &others {
