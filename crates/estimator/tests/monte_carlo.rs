@@ -197,6 +197,8 @@ struct Stats {
     fused_larger_than_min: u64,
     fallbacks_matrix: u64,
     fallbacks_scalar: u64,
+    /// Fused steps whose set is strictly smaller than the smallest input.
+    fused_smaller_than_min: u64,
     split_true_pairs: u64,
     lies: u64,
     lies_detected: u64,
@@ -378,11 +380,14 @@ fn fusion_tick(
         if matrix.position_area > min_area {
             stats.fused_larger_than_min += 1;
         }
-        if matrix.from != FusedFrom::Combined {
+        if matches!(matrix.from, FusedFrom::Input(_)) {
             stats.fallbacks_matrix += 1;
         }
-        if scalar.from != FusedFrom::Combined {
+        if matches!(scalar.from, FusedFrom::Input(_)) {
             stats.fallbacks_scalar += 1;
+        }
+        if matrix.position_area < min_area * (1.0 - 1e-9) {
+            stats.fused_smaller_than_min += 1;
         }
         stats.sum_fused_area += matrix.position_area;
         stats.sum_min_input_area += min_area;
@@ -459,7 +464,8 @@ fn run(seed: u64, min_steps: u64, duration: f64, gain: Gain) -> Stats {
          dropped measurements {}, lies {} (detected {}), false alarms {}\n\
          mean fused area {:.3} m^2 vs mean min input area {:.3} m^2; fused > min: {}\n\
          mean F-radius of the combination: matrix {:.4} vs scalar {:.4} (matrix larger {} times)\n\
-         fallbacks to an input: matrix {} scalar {}\n\
+         fallbacks to an input: matrix {} scalar {}; smaller than the smallest input {} \
+         ({:.1} %)\n\
          mean corrected area {:.3} m^2, max {:.1} m^2; true pairs not intersecting {}\n\
          association: {} pairs, {:.1} % decided by pre-check, {} of {} groups pure, \
          {} mixed groups whose fused set misses a member's truth\n\
@@ -482,6 +488,8 @@ fn run(seed: u64, min_steps: u64, duration: f64, gain: Gain) -> Stats {
         stats.matrix_worse_than_scalar,
         stats.fallbacks_matrix,
         stats.fallbacks_scalar,
+        stats.fused_smaller_than_min,
+        100.0 * stats.fused_smaller_than_min as f64 / f,
         stats.sum_corrected_area / stats.corrected_steps.max(1) as f64,
         stats.max_corrected_area,
         stats.split_true_pairs,
