@@ -312,21 +312,36 @@ fn the_busy_junction_holds_every_actor_in_every_source_s_and_the_fused_sets() {
 
 #[test]
 fn docs_evaluation_md_shows_what_evaluate_prints_for_the_crossing() {
-    // The default configuration's table in docs/evaluation.md is the output of its three
-    // commands (here on the bundled capture, which `v2xgw simulate` makes byte for byte).
+    // Both crossing tables in docs/evaluation.md are the output of its three commands (here on
+    // the bundled capture, which `v2xgw simulate` makes byte for byte): with the default
+    // configuration, and with the senders' CPM readings declared as the page says.
     let doc = std::fs::read_to_string(repo("docs/evaluation.md")).expect("docs/evaluation.md");
-    let output = replayed_per_source(CAPTURE, CONFIG);
-    let fused =
-        std::env::temp_dir().join(format!("v2xgw-evaluate-doc-{}.ndjson", std::process::id()));
-    std::fs::write(&fused, &output.stdout).expect("write fused");
-    let table = v2xgw(&["evaluate", "--truth", TRUTH, fused.to_str().expect("utf-8")]);
-    std::fs::remove_file(&fused).ok();
-    assert!(table.status.success(), "{}", table.stderr);
-    assert!(
-        doc.contains(table.stdout.trim()),
-        "docs/evaluation.md is out of date; the table is now:\n{}",
-        table.stdout
-    );
+    let dir = std::env::temp_dir().join(format!("v2xgw-evaluate-doc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let declared = dir.join("declared.toml");
+    std::fs::write(
+        &declared,
+        format!(
+            "{}\n[cpm_conventions.default]\nvelocity = \"relative\"\n\
+             dimensions = \"width_length\"\nyaw = \"counter_clockwise\"\n\
+             reference_point = \"trust\"\n",
+            std::fs::read_to_string(repo(CONFIG)).expect("config")
+        ),
+    )
+    .expect("write config");
+    for config in [CONFIG, declared.to_str().expect("utf-8")] {
+        let output = replayed_per_source(CAPTURE, config);
+        let fused = dir.join("fused.ndjson");
+        std::fs::write(&fused, &output.stdout).expect("write fused");
+        let table = v2xgw(&["evaluate", "--truth", TRUTH, fused.to_str().expect("utf-8")]);
+        assert!(table.status.success(), "{}", table.stderr);
+        assert!(
+            doc.contains(table.stdout.trim()),
+            "docs/evaluation.md is out of date for {config}; the table is now:\n{}",
+            table.stdout
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
