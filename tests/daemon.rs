@@ -66,6 +66,17 @@ impl Daemon {
 
     /// [`Daemon::start`] with `tables` (TOML) appended to the configuration.
     fn start_with(name: &str, input: &str, planner: SocketAddr, tables: &str) -> Daemon {
+        Self::start_in(name, input, planner, tables, &[])
+    }
+
+    /// [`Daemon::start_with`] with `env` set in the daemon's environment.
+    fn start_in(
+        name: &str,
+        input: &str,
+        planner: SocketAddr,
+        tables: &str,
+        env: &[(&str, &std::ffi::OsStr)],
+    ) -> Daemon {
         let dir = std::env::temp_dir().join(format!("v2xgw-daemon-{name}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("temp dir");
         let metrics = format!("127.0.0.1:{}", free_tcp_port());
@@ -87,6 +98,7 @@ impl Daemon {
         let child = Command::new(env!("CARGO_BIN_EXE_v2xgw"))
             .args(["run", "--config"])
             .arg(&config)
+            .envs(env.iter().copied())
             .stdout(Stdio::null())
             .stderr(Stdio::inherit())
             .spawn()
@@ -429,4 +441,66 @@ fn the_daemon_s_status_names_a_suspect_sender() {
     );
     assert_eq!(status["once_suspect_senders"], serde_json::json!(["1003"]));
     daemon.stop();
+}
+
+#[test]
+fn under_systemd_it_says_ready_pings_the_watchdog_and_says_it_is_stopping() {
+    // The service manager's notification socket and a 200 ms watchdog, as systemd sets them
+    // for a `Type=notify` unit with `WatchdogSec=`.
+    let dir = std::env::temp_dir().join(format!("v2xgw-notify-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = dir.join("notify.sock");
+    let manager = std::os::unix::net::UnixDatagram::bind(&path).expect("notify socket");
+    manager
+        .set_read_timeout(Some(Duration::from_secs(10)))
+        .expect("timeout");
+    let planner = planner_socket();
+    let input = format!("bind = \"127.0.0.1:{}\"", free_udp_port());
+    let daemon = Daemon::start_in(
+        "notify",
+        &input,
+        planner.local_addr().expect("planner"),
+        "",
+        &[
+            ("NOTIFY_SOCKET", path.as_os_str()),
+            ("WATCHDOG_USEC", std::ffi::OsStr::new("200000")),
+        ],
+    );
+    let read = || {
+        let mut buffer = [0u8; 512];
+        let len = manager.recv(&mut buffer).expect("a notification");
+        String::from_utf8_lossy(&buffer[..len]).into_owned()
+    };
+    let (mut ready, mut pings) = (None, 0);
+    let start = Instant::now();
+    while ready.is_none() || pings < 3 {
+        let message = read();
+        if message.contains("READY=1") {
+            ready = Some(message);
+        } else if message == "WATCHDOG=1\n" {
+            pings += 1;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "ready {ready:?}, {pings} pings"
+        );
+    }
+    assert!(
+        ready
+            .as_deref()
+            .is_some_and(|r| r.contains("STATUS=inputs bound: 1")),
+        "{ready:?}"
+    );
+    // The pings come from the pipeline loop at about half the watchdog period while idle.
+    assert!(
+        start.elapsed() < Duration::from_secs(5),
+        "{:?}",
+        start.elapsed()
+    );
+    daemon.stop();
+    let mut stopping = false;
+    while !stopping {
+        stopping = read().contains("STOPPING=1");
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -1,6 +1,7 @@
 //! `v2xgw run`: the long-running service. UDP inputs (socket2, tokio) feed a bounded queue;
 //! one pipeline thread drains it in order; signals stop (SIGINT/SIGTERM: drain, flush,
-//! exit 0) or reload (SIGHUP) it.
+//! exit 0) or reload (SIGHUP) it. Under systemd it is a `Type=notify` service with a
+//! watchdog (`supervisor`).
 //!
 //! Back-pressure: when the queue is full the newest datagram is dropped and counted
 //! (`dropped{reason="queue_full"}`); the kernel's own drops (socket buffer full) are read from
@@ -8,6 +9,7 @@
 
 pub mod metrics;
 mod socket;
+mod supervisor;
 mod worker;
 
 use std::path::Path;
@@ -65,10 +67,12 @@ async fn serve(config_path: &Path, config: Config) -> anyhow::Result<()> {
         )));
     }
     let kernel = tokio::spawn(watch_kernel_drops(bound_ports));
+    let watchdog = supervisor::Watchdog::from_env();
     let worker = std::thread::Builder::new()
         .name("pipeline".into())
-        .spawn(move || worker::run(pipeline, outputs, queue))
+        .spawn(move || worker::run(pipeline, outputs, queue, watchdog))
         .context("pipeline thread")?;
+    supervisor::ready(&format!("inputs bound: {}", receivers.len()));
 
     let mut interrupt = signal(SignalKind::interrupt())?;
     let mut terminate = signal(SignalKind::terminate())?;
@@ -80,6 +84,7 @@ async fn serve(config_path: &Path, config: Config) -> anyhow::Result<()> {
             _ = hangup.recv() => reload(config_path, &events).await,
         }
     }
+    supervisor::stopping();
     info!("stopping: draining the queue");
     for r in &receivers {
         r.abort();

@@ -9,6 +9,7 @@ use anyhow::Context;
 use tracing::{info, warn};
 
 use super::metrics;
+use super::supervisor::Watchdog;
 use crate::config::Config;
 use crate::outputs::ndjson::NdjsonSink;
 use crate::outputs::object_json;
@@ -77,13 +78,20 @@ impl Outputs {
     }
 }
 
-/// Runs the pipeline until [`Event::Shutdown`] (or every sender is gone).
-pub fn run(mut pipeline: Pipeline, mut outputs: Outputs, events: Receiver<Event>) {
+/// Runs the pipeline until [`Event::Shutdown`] (or every sender is gone), pinging `watchdog`
+/// at every turn of the loop (at least once per publication period while it runs).
+pub fn run(
+    mut pipeline: Pipeline,
+    mut outputs: Outputs,
+    events: Receiver<Event>,
+    mut watchdog: Watchdog,
+) {
     let period = Duration::from_secs_f64(PUBLISH_PERIOD_MS / 1000.0);
     // The pipeline clock follows the data; when the input is quiet it is moved on by the
     // host time elapsed since the last datagram, so tracks keep being published.
     let mut last_data: Option<(i128, Instant)> = None;
     loop {
+        watchdog.ping();
         let event = match events.recv_timeout(period) {
             Ok(event) => event,
             Err(RecvTimeoutError::Timeout) => {
