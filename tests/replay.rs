@@ -124,3 +124,41 @@ fn a_file_named_on_the_command_line_holds_one_replay_s_output() {
         "the second replay appended to the first"
     );
 }
+
+#[test]
+fn log_format_json_writes_one_json_object_per_log_line() {
+    let dir = std::env::temp_dir().join(format!("v2xgw-replay-json-log-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let config = dir.join("json-log.toml");
+    let text = std::fs::read_to_string(repo(CONFIG)).expect("config");
+    let text = text.replacen("format = \"text\"", "format = \"json\"", 1);
+    assert!(
+        text.contains("format = \"json\""),
+        "no [log] format line in {CONFIG}"
+    );
+    std::fs::write(&config, text).expect("write config");
+    let output = replay(CAPTURE, config.to_str().expect("utf-8"));
+    assert!(output.status.success(), "{}", output.stderr);
+    // Every stderr line is JSON: the log lines, then the summary.
+    let lines: Vec<Value> = output
+        .stderr
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON ({e}): {l}")))
+        .collect();
+    let decided = lines
+        .iter()
+        .find(|l| {
+            l["fields"]["message"]
+                .as_str()
+                .is_some_and(|m| m.starts_with("CPM convention decided"))
+        })
+        .expect("a decision logged");
+    assert_eq!(decided["level"], "INFO");
+    assert_eq!(decided["fields"]["station_id"], 1001, "{decided}");
+    assert!(decided["timestamp"].is_string() && decided["target"].is_string());
+    assert!(
+        lines.last().is_some_and(|l| l["accounting"].is_object()),
+        "the summary last"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -82,10 +82,10 @@ fn load_config(path: &std::path::Path) -> anyhow::Result<v2xgw::config::Config> 
     })
 }
 
-/// Sends tracing output to stderr at `level`, unless RUST_LOG says otherwise.
-fn init_logging(level: v2xgw::config::LogLevel) {
-    use v2xgw::config::LogLevel;
-    let default = match level {
+/// Sends tracing output to stderr as `[log]` says (its level unless RUST_LOG says otherwise).
+fn init_logging(log: &v2xgw::config::Log) {
+    use v2xgw::config::{LogFormat, LogLevel};
+    let default = match log.level {
         LogLevel::Error => "error",
         LogLevel::Warn => "warn",
         LogLevel::Info => "info",
@@ -96,12 +96,14 @@ fn init_logging(level: v2xgw::config::LogLevel) {
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default));
     // Colours only for a person at a terminal, not for journald, a file or a pipe.
     let ansi = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    // A second initialisation (tests) keeps the first subscriber.
-    let _ = tracing_subscriber::fmt()
+    let builder = tracing_subscriber::fmt()
         .with_env_filter(filter)
-        .with_writer(std::io::stderr)
-        .with_ansi(ansi)
-        .try_init();
+        .with_writer(std::io::stderr);
+    // A second initialisation (tests) keeps the first subscriber.
+    let _ = match log.format {
+        LogFormat::Text => builder.with_ansi(ansi).try_init(),
+        LogFormat::Json => builder.json().try_init(),
+    };
 }
 
 fn is_broken_pipe(error: &anyhow::Error) -> bool {

@@ -67,7 +67,7 @@ impl std::str::FromStr for Speed {
 pub fn run(args: &Args) -> anyhow::Result<bool> {
     let mut config = super::load_config(&args.config)?;
     config.outputs.per_source_sets |= args.per_source_sets;
-    super::init_logging(config.log.level);
+    super::init_logging(&config.log);
     let bytes = std::fs::read(&args.capture)
         .with_context(|| format!("reading {}", args.capture.display()))?;
     let frames = read_capture(&bytes).with_context(|| args.capture.display().to_string())?;

@@ -13,7 +13,7 @@ pub struct Args {
 /// Runs until SIGINT or SIGTERM, then returns `Ok(true)` (exit code 0).
 pub fn run(args: &Args) -> anyhow::Result<bool> {
     let config = super::load_config(&args.config)?;
-    super::init_logging(config.log.level);
+    super::init_logging(&config.log);
     v2xgw::daemon::run(&args.config, config)?;
     Ok(true)
 }

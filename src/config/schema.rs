@@ -199,6 +199,21 @@ pub struct Log {
     /// Level of the tracing output (`RUST_LOG` overrides it).
     #[serde(default)]
     pub level: LogLevel,
+    /// How each line is written.
+    #[serde(default)]
+    pub format: LogFormat,
+}
+
+/// How log lines are written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LogFormat {
+    /// Text for people: time, level, target, message, fields.
+    #[default]
+    Text,
+    /// One JSON object per line (tracing-subscriber's: `timestamp`, `level`, `fields`,
+    /// `target`), for journald exporters and log shippers.
+    Json,
 }
 
 /// A tracing level.

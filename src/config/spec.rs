@@ -210,6 +210,9 @@ const SUSPECT_POLICIES: [&str; SuspectPolicy::ALL.len()] = names_of!(SuspectPoli
 /// The levels of `log.level`, as written in TOML.
 pub const LOG_LEVELS: &[&str] = &["error", "warn", "info", "debug", "trace"];
 
+/// The formats of `log.format`, as written in TOML.
+pub const LOG_FORMATS: &[&str] = &["text", "json"];
+
 const fn number(min: f64, max: f64) -> Kind {
     Kind::Number {
         min,
@@ -667,8 +670,17 @@ pub const KEYS: &[KeySpec] = &[
         Kind::Text("\"127.0.0.1:PORT\" or \"[::1]:PORT\" with PORT 1..65535"),
         "address of the Prometheus endpoint, loopback only",
     ),
-    key("log", Kind::Table("a [log] table with level"), "logging"),
+    key(
+        "log",
+        Kind::Table("a [log] table with level and format"),
+        "logging",
+    ),
     key("log.level", Kind::Choice(LOG_LEVELS), "tracing level"),
+    key(
+        "log.format",
+        Kind::Choice(LOG_FORMATS),
+        "how each log line is written",
+    ),
 ];
 
 /// A key that configurations written for an earlier version may still set, and that nothing
