@@ -11,25 +11,40 @@ use v2xgw_sim::truth::TruthStep;
 /// Arguments of `v2xgw evaluate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The ground truth (NDJSON, docs/truth-format.md), as `v2xgw simulate` writes it.
-    #[arg(long)]
-    truth: PathBuf,
-    /// The published road users (`v2xgw replay` NDJSON output; `-` for standard input).
-    fused: PathBuf,
+    #[command(flatten)]
+    inputs: Inputs,
     /// Print JSON instead of the table.
     #[arg(long)]
     json: bool,
-    /// Leave out the fused objects with a source sent by this station, and its own rows
-    /// (a sender known to be faulty); repeatable.
+}
+
+/// A replay's published road users and the ground truth they are judged against (`evaluate`
+/// and `render`).
+#[derive(Debug, clap::Args)]
+pub(super) struct Inputs {
+    /// The ground truth (NDJSON, docs/truth-format.md), as `v2xgw simulate` writes it.
+    #[arg(long)]
+    truth: PathBuf,
+    /// The published road users (`v2xgw replay` NDJSON output, with `--per-source-sets` for
+    /// each source's own sets; `-` for standard input).
+    fused: PathBuf,
+    /// Leave out the fused objects with a source sent by this station, and its own
+    /// estimates (a sender known to be faulty); repeatable.
     #[arg(long = "exclude-station", value_name = "STATION_ID")]
-    excluded: Vec<u32>,
+    pub(super) excluded: Vec<u32>,
+}
+
+impl Inputs {
+    /// Reads the truth and the published objects.
+    pub(super) fn read(&self) -> anyhow::Result<(Vec<TruthStep>, Vec<PublishedObject>)> {
+        Ok((read_truth(&self.truth)?, read_published(&self.fused)?))
+    }
 }
 
 /// Prints the evaluation; succeeds when every published object was read.
 pub fn run(args: &Args) -> anyhow::Result<bool> {
-    let truth = read_truth(&args.truth)?;
-    let published = read_published(&args.fused)?;
-    let evaluation = evaluate(&truth, &published, &args.excluded);
+    let (truth, published) = args.inputs.read()?;
+    let evaluation = evaluate(&truth, &published, &args.inputs.excluded);
     if args.json {
         println!("{}", serde_json::to_string(&evaluation)?);
     } else {
@@ -39,7 +54,7 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
 }
 
 /// Reads a ground truth file.
-pub(super) fn read_truth(path: &Path) -> anyhow::Result<Vec<TruthStep>> {
+fn read_truth(path: &Path) -> anyhow::Result<Vec<TruthStep>> {
     let name = path.display().to_string();
     let file = std::fs::File::open(path).with_context(|| format!("opening {name}"))?;
     v2xgw_sim::truth::read_ndjson(std::io::BufReader::new(file))
@@ -47,7 +62,7 @@ pub(super) fn read_truth(path: &Path) -> anyhow::Result<Vec<TruthStep>> {
 }
 
 /// Reads published objects from an NDJSON file, or standard input for `-`.
-pub(super) fn read_published(path: &Path) -> anyhow::Result<Vec<PublishedObject>> {
+fn read_published(path: &Path) -> anyhow::Result<Vec<PublishedObject>> {
     let name = path.display().to_string();
     if name == "-" {
         return read_ndjson(std::io::stdin().lock(), &name);

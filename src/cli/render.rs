@@ -7,17 +7,13 @@ use std::path::PathBuf;
 use anyhow::Context;
 use v2xgw::render::{render, Options, Window};
 
-use super::evaluate::{read_published, read_truth};
+use super::evaluate::Inputs;
 
 /// Arguments of `v2xgw render`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The ground truth (NDJSON, docs/truth-format.md), as `v2xgw simulate` writes it.
-    #[arg(long)]
-    truth: PathBuf,
-    /// The published road users (`v2xgw replay` NDJSON output, with `--per-source-sets` for
-    /// each source's sets; `-` for standard input).
-    fused: PathBuf,
+    #[command(flatten)]
+    inputs: Inputs,
     /// Directory to write the SVG files to (made if missing).
     #[arg(long)]
     out: PathBuf,
@@ -33,16 +29,11 @@ pub struct Args {
     /// The map's extent, m in the truth's ENU frame (default: every road user over the run).
     #[arg(long, value_name = "WEST,EAST,SOUTH,NORTH")]
     window: Option<Window>,
-    /// Leave out of the plots the fused objects with a source sent by this station, and its
-    /// own estimates; repeatable.
-    #[arg(long = "exclude-station", value_name = "STATION_ID")]
-    excluded: Vec<u32>,
 }
 
 /// Writes the pictures and prints each file's path.
 pub fn run(args: &Args) -> anyhow::Result<bool> {
-    let truth = read_truth(&args.truth)?;
-    let published = read_published(&args.fused)?;
+    let (truth, published) = args.inputs.read()?;
     let scenario = args
         .scenario
         .as_deref()
@@ -56,7 +47,7 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
         at_s: args.at_s.clone(),
         every_s,
         window: args.window,
-        excluded: args.excluded.clone(),
+        excluded: args.inputs.excluded.clone(),
     };
     let pictures = render(&truth, &published, scenario.as_ref(), &options)?;
     std::fs::create_dir_all(&args.out).with_context(|| format!("making {}", args.out.display()))?;
