@@ -5,7 +5,7 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use super::scene::drawing;
+use super::drawing;
 
 /// Font of the legend (plotters draws SVG text at 0.8 of it), px.
 pub(super) const LEGEND_FONT_PX: u32 = 18;

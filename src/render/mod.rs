@@ -111,7 +111,12 @@ pub fn render(
     Ok(pictures)
 }
 
-/// The station ids of the ego: the sender of the truth's C2P DSRC TX records.
+/// A plotters error as an error of ours (its type borrows the backend).
+fn drawing<E: std::fmt::Display>(error: E) -> anyhow::Error {
+    anyhow::anyhow!("drawing the SVG: {error}")
+}
+
+/// The station id of the ego: the sender of the truth's C2P DSRC TX records.
 fn ego_station(truth: &[TruthStep]) -> Option<u32> {
     truth
         .iter()

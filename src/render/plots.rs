@@ -7,9 +7,9 @@ use std::collections::BTreeMap;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
+use super::drawing;
 use super::legend::{self, Item, LEGEND_FONT_PX, LEGEND_PX};
 use super::palette::Palette;
-use super::scene::drawing;
 use crate::evaluate::{Row, Sample};
 
 /// Picture size, px: the plots and the legend beside them.

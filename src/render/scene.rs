@@ -10,6 +10,7 @@ use plotters::prelude::*;
 use v2xgw_sim::scenario::Scenario;
 use v2xgw_sim::truth::{TruthRoadUser, TruthStep};
 
+use super::drawing;
 use super::legend::{self, Item, LEGEND_FONT_PX, LEGEND_PX};
 use super::palette::Palette;
 use crate::evaluate::{PublishedObject, PublishedSet, Row};
@@ -199,9 +200,22 @@ pub(super) struct Scene<'a> {
 
 type Map<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// A plotters error as an error of ours (its type borrows the backend).
-pub(super) fn drawing<E: std::fmt::Display>(error: E) -> anyhow::Error {
-    anyhow::anyhow!("drawing the SVG: {error}")
+/// A polygon filled with `fill` and outlined with `line` (nothing for no points).
+fn outlined(
+    map: &mut Map<'_, '_>,
+    mut points: Vec<(f64, f64)>,
+    fill: ShapeStyle,
+    line: ShapeStyle,
+) -> anyhow::Result<()> {
+    let Some(&first) = points.first() else {
+        return Ok(());
+    };
+    map.draw_series(std::iter::once(Polygon::new(points.clone(), fill)))
+        .map_err(drawing)?;
+    points.push(first);
+    map.draw_series(std::iter::once(PathElement::new(points, line)))
+        .map_err(drawing)?;
+    Ok(())
 }
 
 impl Scene<'_> {
@@ -323,18 +337,7 @@ impl Scene<'_> {
             let ego = user.station_id.is_some() && user.station_id == self.ego;
             let corners: Vec<(f64, f64)> = user.corners().iter().map(|p| (p[0], p[1])).collect();
             let fill = if ego { EGO_FILL } else { TRUTH_FILL };
-            map.draw_series(std::iter::once(Polygon::new(
-                corners.clone(),
-                fill.filled(),
-            )))
-            .map_err(drawing)?;
-            let mut outline = corners;
-            outline.push(outline[0]);
-            map.draw_series(std::iter::once(PathElement::new(
-                outline,
-                BLACK.stroke_width(1),
-            )))
-            .map_err(drawing)?;
+            outlined(map, corners, fill.filled(), BLACK.stroke_width(1))?;
             // The heading: from the box's centre to the middle of its front.
             let front = user.front_m();
             map.draw_series(std::iter::once(PathElement::new(
@@ -361,22 +364,12 @@ impl Scene<'_> {
             let colour = self.palette.colour(row);
             let (fill, width) = set_style(row);
             let points: Vec<(f64, f64)> = set.vertices.iter().map(|p| (p[0], p[1])).collect();
-            if points.is_empty() {
-                return Ok(());
-            }
-            map.draw_series(std::iter::once(Polygon::new(
-                points.clone(),
+            outlined(
+                map,
+                points,
                 colour.mix(fill).filled(),
-            )))
-            .map_err(drawing)?;
-            let mut outline = points;
-            outline.push(outline[0]);
-            map.draw_series(std::iter::once(PathElement::new(
-                outline,
                 colour.stroke_width(width),
-            )))
-            .map_err(drawing)?;
-            Ok(())
+            )
         };
         for object in self.objects {
             for source in &object.sources {
