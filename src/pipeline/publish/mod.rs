@@ -315,15 +315,19 @@ fn conflicts(
     // A CPM v1 object of a sender whose readings are still pending is measured as the hull of
     // every reading left: it meets road users it is not, so it backs none, and being grouped
     // with it says nothing.
+    // Whether each sender's readings are decided, asked once per sender.
+    let mut decided: BTreeMap<u64, bool> = BTreeMap::new();
     let informative: Vec<bool> = keys
         .iter()
         .map(|key| {
             key.object == STATION_ITSELF
-                || u32::try_from(key.source).is_ok_and(|id| {
-                    context
-                        .senders
-                        .candidates_of(id)
-                        .is_none_or(|c| c.pending().is_empty())
+                || *decided.entry(key.source).or_insert_with(|| {
+                    u32::try_from(key.source).is_ok_and(|id| {
+                        context
+                            .senders
+                            .candidates_of(id)
+                            .is_none_or(|c| c.pending().is_empty())
+                    })
                 })
         })
         .collect();
