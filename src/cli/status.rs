@@ -12,7 +12,8 @@ use anyhow::{bail, Context};
 use serde_json::json;
 
 use v2xgw::daemon::metrics::{
-    DECODED, DROPPED, KERNEL_DROPS, PUBLISHED, RECEIVED, REJECTED, SENDER_MEASUREMENT_TIME,
+    DECODED, DROPPED, KERNEL_DROPS, MQTT_BUFFERED, MQTT_CONNECTED, MQTT_CONNECTION_ERRORS,
+    MQTT_OVERFLOW, MQTT_SENT, PUBLISHED, RECEIVED, REJECTED, SENDER_MEASUREMENT_TIME,
     SENDER_READING, SENDER_SUSPECT, TRACKS,
 };
 
@@ -87,6 +88,9 @@ struct Status {
     measurement_time: BTreeMap<String, String>,
     /// Per CPM v1 sender and field: the readings still applied.
     readings: BTreeMap<String, BTreeMap<String, Vec<String>>>,
+    /// The MQTT uplink's figures (`connected`, `sent`, `buffered`, `overflow`,
+    /// `connection_errors`); empty without an uplink.
+    mqtt: BTreeMap<&'static str, u64>,
 }
 
 impl Status {
@@ -143,6 +147,21 @@ impl Status {
                     status.published = value;
                     continue;
                 }
+                MQTT_CONNECTED
+                | MQTT_SENT
+                | MQTT_BUFFERED
+                | MQTT_OVERFLOW
+                | MQTT_CONNECTION_ERRORS => {
+                    let key = match name {
+                        MQTT_CONNECTED => "connected",
+                        MQTT_SENT => "sent",
+                        MQTT_BUFFERED => "buffered",
+                        MQTT_OVERFLOW => "overflow",
+                        _ => "connection_errors",
+                    };
+                    status.mqtt.insert(key, value);
+                    continue;
+                }
                 _ => continue,
             };
             map.insert(label, value);
@@ -180,6 +199,7 @@ impl Status {
             "once_suspect_senders": self.suspects.keys().collect::<Vec<_>>(),
             "measurement_time_by_sender": self.measurement_time,
             "readings_by_sender": self.readings,
+            "mqtt": (!self.mqtt.is_empty()).then_some(&self.mqtt),
         })
     }
 }

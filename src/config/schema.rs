@@ -182,6 +182,68 @@ pub struct Outputs {
     /// occupancy sets (`sources[].sets`).
     #[serde(default)]
     pub per_source_sets: bool,
+    /// The fused road users to an MQTT broker, if any.
+    pub mqtt: Option<MqttOutput>,
+}
+
+/// `[outputs.mqtt]`: the MQTT uplink (its-client's topic layout).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MqttOutput {
+    /// Broker URL: `mqtt://host:port` (TCP) or `mqtts://host:port` (TLS).
+    pub broker: String,
+    /// MQTT client identifier, also every message's `source_uuid` and a topic level.
+    pub client_id: String,
+    /// First topic level(s), its-client's namespace (`<prefix>/inQueue/v2x/...`).
+    #[serde(default = "default_topic_prefix")]
+    pub topic_prefix: String,
+    /// MQTT quality of service of the publications (0, 1 or 2).
+    #[serde(default = "default_qos")]
+    pub qos: u8,
+    /// MQTT keep-alive interval, s (5..=3600).
+    #[serde(default = "default_keep_alive_s")]
+    pub keep_alive_s: u64,
+    /// Messages held while the broker is unreachable (1..=1000000); the oldest go first.
+    #[serde(default = "default_buffer_messages")]
+    pub buffer_messages: u64,
+    /// Level of the quadkey topic levels (1..=24): tiles of about 40000 km / 2^level.
+    #[serde(default = "default_quadkey_level")]
+    pub quadkey_level: u8,
+    /// TLS files (PEM), with an `mqtts://` broker only.
+    pub tls: Option<MqttTls>,
+}
+
+fn default_topic_prefix() -> String {
+    "v2xgw".to_owned()
+}
+
+fn default_qos() -> u8 {
+    1
+}
+
+fn default_keep_alive_s() -> u64 {
+    30
+}
+
+fn default_buffer_messages() -> u64 {
+    2_000
+}
+
+fn default_quadkey_level() -> u8 {
+    18
+}
+
+/// `[outputs.mqtt.tls]`: the broker's CA and, for client authentication, a certificate and
+/// its key, all PEM files.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MqttTls {
+    /// CA certificate(s) the broker's certificate must chain to.
+    pub ca_file: String,
+    /// Client certificate chain, with `key_file`.
+    pub certificate_file: Option<String>,
+    /// Private key of the client certificate (PKCS#8, PKCS#1 or SEC1).
+    pub key_file: Option<String>,
 }
 
 /// `[metrics]`: the Prometheus text endpoint.

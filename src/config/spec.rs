@@ -632,8 +632,8 @@ pub const KEYS: &[KeySpec] = &[
     key(
         "outputs",
         Kind::Table(
-            "an [outputs] table with ndjson and optionally rotate_bytes, planner and \
-             per_source_sets",
+            "an [outputs] table with ndjson and optionally rotate_bytes, planner, \
+             per_source_sets and mqtt",
         ),
         "where fused objects go",
     ),
@@ -659,6 +659,74 @@ pub const KEYS: &[KeySpec] = &[
         "outputs.per_source_sets",
         Kind::Bool,
         "give each source of a fused object its own track's sets",
+    ),
+    key(
+        "outputs.mqtt",
+        Kind::Table(
+            "an [outputs.mqtt] table with broker, client_id and optionally topic_prefix, qos, \
+             keep_alive_s, buffer_messages, quadkey_level and tls",
+        ),
+        "the fused road users to an MQTT broker",
+    ),
+    key(
+        "outputs.mqtt.broker",
+        Kind::Text("\"mqtt://HOST:PORT\" or \"mqtts://HOST:PORT\" (TLS), PORT 1..65535"),
+        "the MQTT broker",
+    ),
+    key(
+        "outputs.mqtt.client_id",
+        Kind::Text("1..=64 of the characters A-Z a-z 0-9 _ - . (no topic wildcards or separators)"),
+        "MQTT client identifier, also the messages' source_uuid and a topic level",
+    ),
+    key(
+        "outputs.mqtt.topic_prefix",
+        Kind::Text("topic levels separated by `/`, none empty, without `+` or `#`"),
+        "topic levels before inQueue/v2x/...",
+    ),
+    key(
+        "outputs.mqtt.qos",
+        Kind::Integer { min: 0, max: 2 },
+        "MQTT quality of service of the publications",
+    ),
+    key(
+        "outputs.mqtt.keep_alive_s",
+        Kind::Integer { min: 5, max: 3600 },
+        "MQTT keep-alive interval, s",
+    ),
+    key(
+        "outputs.mqtt.buffer_messages",
+        Kind::Integer {
+            min: 1,
+            max: 1_000_000,
+        },
+        "messages held while the broker is unreachable",
+    ),
+    key(
+        "outputs.mqtt.quadkey_level",
+        Kind::Integer { min: 1, max: 24 },
+        "level of the quadkey of a road user's position in its topic",
+    ),
+    key(
+        "outputs.mqtt.tls",
+        Kind::Table(
+            "an [outputs.mqtt.tls] table with ca_file and optionally certificate_file and key_file",
+        ),
+        "TLS settings of an mqtts:// broker",
+    ),
+    key(
+        "outputs.mqtt.tls.ca_file",
+        Kind::Text("a PEM file path"),
+        "CA certificates the broker's certificate must chain to",
+    ),
+    key(
+        "outputs.mqtt.tls.certificate_file",
+        Kind::Text("a PEM file path, with key_file"),
+        "client certificate chain for client authentication",
+    ),
+    key(
+        "outputs.mqtt.tls.key_file",
+        Kind::Text("a PEM file path, with certificate_file"),
+        "private key of the client certificate",
     ),
     key(
         "metrics",

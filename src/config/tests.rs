@@ -62,6 +62,18 @@ fn every_key() -> String {
         ("# min_evidence = ", "min_evidence = "),
         ("# near_m = ", "near_m = "),
         ("# policy = ", "policy = "),
+        ("# [outputs.mqtt]", "[outputs.mqtt]"),
+        ("# broker = ", "broker = "),
+        ("# client_id = ", "client_id = "),
+        ("# topic_prefix = ", "topic_prefix = "),
+        ("# qos = ", "qos = "),
+        ("# keep_alive_s = ", "keep_alive_s = "),
+        ("# buffer_messages = ", "buffer_messages = "),
+        ("# quadkey_level = ", "quadkey_level = "),
+        ("# [outputs.mqtt.tls]", "[outputs.mqtt.tls]"),
+        ("# ca_file = ", "ca_file = "),
+        ("# certificate_file = ", "certificate_file = "),
+        ("# key_file = ", "key_file = "),
     ])
 }
 
@@ -432,6 +444,62 @@ fn outputs_refuse_rotation_of_stdout_and_an_unspecified_planner() {
             ),
         ]
     );
+}
+
+/// The example with `[outputs.mqtt]` set to `keys` (TOML lines).
+fn with_mqtt(keys: &str) -> String {
+    EXAMPLE.replace(
+        "planner = \"127.0.0.1:7950\"\n",
+        &format!("planner = \"127.0.0.1:7950\"\n[outputs.mqtt]\n{keys}\n"),
+    )
+}
+
+#[test]
+fn the_mqtt_uplink_loads_with_its_defaults() {
+    let config = load(
+        "FILE",
+        &with_mqtt("broker = \"mqtt://[::1]:1883\"\nclient_id = \"truck-1001\""),
+    )
+    .expect("valid");
+    let mqtt = config.outputs.mqtt.expect("mqtt");
+    assert_eq!(
+        (
+            mqtt.topic_prefix.as_str(),
+            mqtt.qos,
+            mqtt.keep_alive_s,
+            mqtt.buffer_messages,
+            mqtt.quadkey_level
+        ),
+        ("v2xgw", 1, 30, 2_000, 18)
+    );
+}
+
+#[test]
+fn the_mqtt_uplink_refuses_what_would_break_its_connection_or_topics() {
+    let text = with_mqtt(
+        "broker = \"mqtts://broker:8883\"\nclient_id = \"truck/7\"\ntopic_prefix = \"a/+\"\n\
+         qos = 3\nquadkey_level = 25",
+    );
+    let problems = messages(&text);
+    let expect = [
+        "key `outputs.mqtt.broker`: an mqtts:// broker without [outputs.mqtt.tls]",
+        "key `outputs.mqtt.client_id`: `truck/7` has a character outside A-Z a-z 0-9 _ - .",
+        "key `outputs.mqtt.topic_prefix`: `a/+` has a wildcard",
+        "key `outputs.mqtt.qos`: 3 is out of range; allowed: an integer from 0 to 2",
+        "key `outputs.mqtt.quadkey_level`: 25 is out of range",
+    ];
+    assert_eq!(problems.len(), expect.len(), "{problems:#?}");
+    for (problem, expected) in problems.iter().zip(expect) {
+        assert!(problem.contains(expected), "{problem}\n  lacks: {expected}");
+    }
+    let text = with_mqtt(
+        "broker = \"mqtt://broker:1883\"\nclient_id = \"t\"\n\
+         [outputs.mqtt.tls]\nca_file = \"ca.pem\"\ncertificate_file = \"c.pem\"",
+    );
+    let problems = messages(&text);
+    assert_eq!(problems.len(), 2, "{problems:#?}");
+    assert!(problems[0].contains("key `outputs.mqtt.tls`: given, but the broker is mqtt://"));
+    assert!(problems[1].contains("key `outputs.mqtt.tls.certificate_file`: given without key_file"));
 }
 
 #[test]

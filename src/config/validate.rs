@@ -6,10 +6,14 @@ use std::net::{IpAddr, SocketAddr};
 
 use v2xgw_frames::{ConventionOverrides, StationBounds, StationType};
 
+use crate::outputs::mqtt::broker::BrokerUrl;
+use crate::outputs::mqtt::topic;
 use crate::pipeline::senders::SuspectSettings;
 
 use super::locate::KeyPath;
-use super::schema::{ClassBounds, Config, Ego, Input, Origin, Outputs, PoseSource, Tracking};
+use super::schema::{
+    ClassBounds, Config, Ego, Input, MqttOutput, Origin, Outputs, PoseSource, Tracking,
+};
 use super::spec;
 
 /// One value problem, by key path; [`super::load`] adds the line and column.
@@ -497,5 +501,59 @@ fn outputs(c: &mut Checker, path: &KeyPath, outputs: &Outputs) {
                 c.against_spec(planner_path, "port 0 is not a port to send to");
             }
         }
+    }
+    if let Some(mqtt) = &outputs.mqtt {
+        mqtt_output(c, &path.key("mqtt"), mqtt);
+    }
+}
+
+fn mqtt_output(c: &mut Checker, path: &KeyPath, mqtt: &MqttOutput) {
+    let broker = BrokerUrl::parse(&mqtt.broker);
+    if let Err(what) = &broker {
+        c.against_spec(path.key("broker"), what.clone());
+    }
+    if let Some(what) = topic::client_id_problem(&mqtt.client_id) {
+        c.against_spec(path.key("client_id"), what);
+    }
+    if let Some(what) = topic::prefix_problem(&mqtt.topic_prefix) {
+        c.against_spec(path.key("topic_prefix"), what);
+    }
+    c.integer(path.key("qos"), u64::from(mqtt.qos));
+    c.integer(path.key("keep_alive_s"), mqtt.keep_alive_s);
+    c.integer(path.key("buffer_messages"), mqtt.buffer_messages);
+    c.integer(path.key("quadkey_level"), u64::from(mqtt.quadkey_level));
+    let tls_broker = broker.as_ref().is_ok_and(|b| b.tls);
+    let Some(tls) = &mqtt.tls else {
+        if tls_broker {
+            c.report(
+                path.key("broker"),
+                "an mqtts:// broker without [outputs.mqtt.tls]",
+                "mqtts:// with a tls table naming at least ca_file",
+            );
+        }
+        return;
+    };
+    let tls_path = path.key("tls");
+    if !tls_broker && broker.is_ok() {
+        c.report(
+            tls_path.clone(),
+            "given, but the broker is mqtt://",
+            "a tls table only with an mqtts:// broker",
+        );
+    }
+    c.non_empty(tls_path.key("ca_file"), &tls.ca_file);
+    let pairing = "certificate_file and key_file together, or neither";
+    match (&tls.certificate_file, &tls.key_file) {
+        (Some(_), None) => c.report(
+            tls_path.key("certificate_file"),
+            "given without key_file",
+            pairing,
+        ),
+        (None, Some(_)) => c.report(
+            tls_path.key("key_file"),
+            "given without certificate_file",
+            pairing,
+        ),
+        _ => {}
     }
 }

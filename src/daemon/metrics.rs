@@ -35,6 +35,17 @@ pub const SENDER_SUSPECT: &str = "v2xgw_sender_suspect";
 /// 1 for the measurement-time sign (label `reading`) decided for a sender (`station_id`).
 pub const SENDER_MEASUREMENT_TIME: &str = "v2xgw_sender_measurement_time";
 
+/// 1 while the MQTT uplink is connected to its broker.
+pub const MQTT_CONNECTED: &str = "v2xgw_mqtt_connected";
+/// MQTT publications written to the broker connection.
+pub const MQTT_SENT: &str = "v2xgw_mqtt_messages_sent_total";
+/// MQTT publications waiting in the uplink's buffer.
+pub const MQTT_BUFFERED: &str = "v2xgw_mqtt_buffered_messages";
+/// MQTT publications dropped, oldest first, because the buffer was full.
+pub const MQTT_OVERFLOW: &str = "v2xgw_mqtt_buffer_overflow_total";
+/// Failed MQTT connections and connection attempts.
+pub const MQTT_CONNECTION_ERRORS: &str = "v2xgw_mqtt_connection_errors_total";
+
 /// Per CPM v1 sender (`station_id`), field (`field`) and reading the configuration allows
 /// (`reading`): 1 while the reading is still applied, 0 once the sender's data ruled it out.
 pub const SENDER_READING: &str = "v2xgw_sender_reading";
@@ -89,6 +100,31 @@ pub fn published(count: usize) {
 /// Counts a failed planner send.
 pub fn planner_error() {
     counter!(PLANNER_ERRORS).increment(1);
+}
+
+/// Sets whether the MQTT uplink is connected.
+pub fn mqtt_connected(up: bool) {
+    gauge!(MQTT_CONNECTED).set(f64::from(u8::from(up)));
+}
+
+/// Counts an MQTT publication written to the connection.
+pub fn mqtt_sent() {
+    counter!(MQTT_SENT).increment(1);
+}
+
+/// Sets the MQTT buffer's length.
+pub fn mqtt_buffered(messages: usize) {
+    gauge!(MQTT_BUFFERED).set(messages as f64);
+}
+
+/// Counts MQTT publications dropped from a full buffer.
+pub fn mqtt_overflow(messages: usize) {
+    counter!(MQTT_OVERFLOW).increment(messages as u64);
+}
+
+/// Counts a failed MQTT connection or connection attempt.
+pub fn mqtt_connection_error() {
+    counter!(MQTT_CONNECTION_ERRORS).increment(1);
 }
 
 /// Sets the suspect and decision gauges of every sender that was ever suspect or decided.

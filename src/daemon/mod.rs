@@ -48,14 +48,20 @@ async fn serve(config_path: &Path, config: Config) -> anyhow::Result<()> {
         .listen
         .parse()
         .with_context(|| format!("metrics.listen `{}`", config.metrics.listen))?;
-    metrics::install(listen)?;
     let pipeline = Pipeline::new(&config).map_err(anyhow::Error::msg)?;
-    let outputs = Outputs::open(&config)?;
+    // Bound before the metrics endpoint answers, so that a reachable endpoint means a
+    // listening daemon; what arrives before the receivers start waits in the sockets.
+    let sockets = config
+        .inputs
+        .iter()
+        .map(socket::open)
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    metrics::install(listen)?;
+    let outputs = Outputs::open(&config, &tokio::runtime::Handle::current())?;
     let (events, queue) = sync_channel::<Event>(QUEUE_CAPACITY);
     let mut receivers = Vec::new();
     let mut bound_ports = Vec::new();
-    for (index, input) in config.inputs.iter().enumerate() {
-        let socket = socket::open(input)?;
+    for (index, (input, socket)) in config.inputs.iter().zip(sockets).enumerate() {
         let bound = socket.local_addr()?;
         info!(input = input.name.as_str(), %bound, framing = ?input.framing, "listening");
         bound_ports.push((input.name.clone(), bound.port()));

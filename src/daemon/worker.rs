@@ -7,10 +7,12 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use tracing::{info, warn};
+use v2xgw_frames::geodesy::LocalTangentFrame;
 
 use super::metrics;
 use super::supervisor::Watchdog;
 use crate::config::Config;
+use crate::outputs::mqtt::MqttUplink;
 use crate::outputs::ndjson::NdjsonSink;
 use crate::outputs::object_json;
 use crate::outputs::planner::PlannerSender;
@@ -42,11 +44,12 @@ pub enum Event {
 pub struct Outputs {
     ndjson: NdjsonSink,
     planner: Option<PlannerSender>,
+    mqtt: Option<MqttUplink>,
 }
 
 impl Outputs {
-    /// Opens the configured outputs.
-    pub fn open(config: &Config) -> anyhow::Result<Self> {
+    /// Opens the configured outputs; the MQTT uplink's tasks run on `runtime`.
+    pub fn open(config: &Config, runtime: &tokio::runtime::Handle) -> anyhow::Result<Self> {
         let ndjson = NdjsonSink::open(&config.outputs.ndjson, config.outputs.rotate_bytes)
             .with_context(|| format!("outputs.ndjson `{}`", config.outputs.ndjson))?;
         let planner = config
@@ -55,10 +58,22 @@ impl Outputs {
             .as_deref()
             .map(PlannerSender::open)
             .transpose()?;
-        Ok(Self { ndjson, planner })
+        let mqtt = config
+            .outputs
+            .mqtt
+            .as_ref()
+            .map(|mqtt| MqttUplink::start(mqtt, runtime))
+            .transpose()
+            .context("outputs.mqtt")?;
+        Ok(Self {
+            ndjson,
+            planner,
+            mqtt,
+        })
     }
 
-    fn publish(&mut self, publication: &Publication) {
+    /// Publishes every object of `publication`, whose sets are in `frame`.
+    fn publish(&mut self, publication: &Publication, frame: Option<&LocalTangentFrame>) {
         for object in &publication.objects {
             let json = object_json(object);
             if let Err(e) = self.ndjson.write_line(&json) {
@@ -69,6 +84,9 @@ impl Outputs {
                     metrics::planner_error();
                     warn!(error = %e, target = %planner.target(), "planner datagram not sent");
                 }
+            }
+            if let (Some(mqtt), Some(frame)) = (&self.mqtt, frame) {
+                mqtt.publish_fused(object, frame);
             }
         }
         metrics::published(publication.objects.len());
@@ -99,7 +117,7 @@ pub fn run(
                     if at.elapsed() >= 2 * period {
                         let now = data_ns + at.elapsed().as_nanos() as i128;
                         for publication in pipeline.advance(now) {
-                            outputs.publish(&publication);
+                            outputs.publish(&publication, pipeline.frame());
                         }
                         metrics::senders(&pipeline.senders());
                     }
@@ -125,7 +143,7 @@ pub fn run(
                     bytes: &bytes,
                 });
                 for publication in &ingested.publications {
-                    outputs.publish(publication);
+                    outputs.publish(publication, pipeline.frame());
                 }
                 if !ingested.publications.is_empty() {
                     metrics::senders(&pipeline.senders());
@@ -145,7 +163,10 @@ pub fn run(
         }
     }
     if let Some(publication) = pipeline.flush() {
-        outputs.publish(&publication);
+        outputs.publish(&publication, pipeline.frame());
+    }
+    if let Some(mqtt) = outputs.mqtt.take() {
+        mqtt.close();
     }
     let accounting = pipeline.accounting();
     info!(

@@ -1,7 +1,8 @@
-//! Where fused objects go: NDJSON (stdout, or a file rotated by size) and JSON datagrams to
-//! the planner. One JSON object per fused road user, the same in both (see
-//! `docs/fused-object.schema.json`).
+//! Where fused objects go: NDJSON (stdout, or a file rotated by size), JSON datagrams to
+//! the planner and an MQTT broker. One JSON object per fused road user, the same in all
+//! three (see `docs/fused-object.schema.json`; MQTT wraps it in an envelope).
 
+pub mod mqtt;
 pub mod ndjson;
 pub mod planner;
 

@@ -31,6 +31,21 @@ pub fn its_ms_from_unix_ns(unix_ns: i128) -> ItsMs {
     whole_ms as f64 + unix_ns.rem_euclid(1_000_000_000) as f64 / 1e6
 }
 
+/// The Unix time (whole ms) of a TimestampIts: the inverse of [`its_ms_from_unix_ns`]. The
+/// leap second itself (TimestampIts counts it, Unix time repeats a second) maps to the
+/// second after it.
+pub fn unix_ms_from_its_ms(its_ms: ItsMs) -> i64 {
+    let its_s = its_ms.div_euclid(1000.0) as i64;
+    // The i-th leap second (from 0) is TimestampIts second t - epoch + i, t the Unix second
+    // after it: TimestampIts seconds after that one count it.
+    let leaps = LEAP_SECONDS_UNIX_S
+        .iter()
+        .enumerate()
+        .filter(|&(i, &t)| its_s > t - EPOCH_2004_UNIX_S + i as i64)
+        .count() as i64;
+    (its_ms.floor() as i64) + (EPOCH_2004_UNIX_S - leaps) * 1000
+}
+
 /// The full TimestampIts (ms) of a generationDeltaTime, against the receive clock `now_ms`:
 /// the latest time congruent to `delta_ms` modulo 65536 that is not later than
 /// `now_ms + future_tolerance_ms`. A message generated longer than 65.5 s ago cannot be told
@@ -70,6 +85,24 @@ mod tests {
             its_ms_from_unix_ns(1_483_228_799 * NS_PER_S),
             ((days * 86_400 - 1 + 4) * 1000) as f64
         );
+    }
+
+    #[test]
+    fn unix_time_of_a_timestamp_its_inverts_the_conversion() {
+        for unix_s in [
+            1_072_915_200,
+            1_167_609_600,
+            1_483_228_799,
+            1_483_228_800,
+            1_781_517_600,
+        ] {
+            let its = its_ms_from_unix_ns(unix_s * NS_PER_S + 250_000_000);
+            assert_eq!(
+                unix_ms_from_its_ms(its),
+                unix_s as i64 * 1000 + 250,
+                "{unix_s}"
+            );
+        }
     }
 
     #[test]

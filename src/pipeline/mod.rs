@@ -199,6 +199,11 @@ impl Pipeline {
         self.failed_steps
     }
 
+    /// The local frame every `_enu` set is in, once its origin is known.
+    pub fn frame(&self) -> Option<&LocalTangentFrame> {
+        self.frame.as_ref()
+    }
+
     /// The inputs, in configuration order.
     pub fn inputs(&self) -> &[settings::InputSettings] {
         &self.settings.inputs

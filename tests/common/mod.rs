@@ -2,6 +2,8 @@
 //! the scenario's ground truth.
 #![allow(dead_code)] // each test binary uses its own subset
 
+pub mod broker;
+pub mod daemon;
 pub mod truth_check;
 
 use std::process::Command;

@@ -1,0 +1,304 @@
+//! The MQTT uplink (rumqttc, MQTT v5): every fused road user as JSON
+//! ([`message::FusedEnvelope`]) under its-client's topic layout ([`topic`]).
+//!
+//! The pipeline thread only pushes into a bounded [`outbox::Outbox`] and never waits on the
+//! network. Two tasks on the daemon's runtime do the rest: the connection task polls
+//! rumqttc's event loop, reconnecting with exponential backoff, and on every disconnect puts
+//! the publications rumqttc had not yet completed back into the outbox; the forwarding task
+//! hands messages from the outbox to rumqttc while connected. So while the broker is away the
+//! outbox fills, keeps the newest `buffer_messages` and counts what it drops, and after the
+//! reconnection it drains in order.
+
+pub mod broker;
+pub mod message;
+pub mod outbox;
+pub mod topic;
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::Context;
+use rumqttc::v5::mqttbytes::v5::Packet;
+use rumqttc::v5::mqttbytes::QoS;
+use rumqttc::v5::{AsyncClient, Event, EventLoop, MqttOptions, Request};
+use rumqttc::{Outgoing, TlsConfiguration, Transport};
+use tokio::sync::watch;
+use tokio::task::JoinHandle;
+use tracing::{info, warn};
+use v2xgw_frames::geodesy::LocalTangentFrame;
+
+use crate::config::MqttOutput;
+use crate::daemon::metrics;
+use crate::pipeline::publish::FusedObject;
+use broker::BrokerUrl;
+use message::{FusedEnvelope, FUSED_MESSAGE_TYPE};
+use outbox::{Message, Outbox};
+
+/// First wait before reconnecting; doubled after each failure up to [`MAX_BACKOFF`].
+const MIN_BACKOFF: Duration = Duration::from_millis(100);
+/// Longest wait between reconnection attempts.
+const MAX_BACKOFF: Duration = Duration::from_secs(10);
+/// Requests rumqttc queues between the forwarding task and its event loop.
+const CLIENT_CHANNEL: usize = 16;
+/// Largest packet accepted from the broker, bytes (rumqttc's default is 10 KiB; a fused
+/// object with per-source sets is larger).
+const MAX_INCOMING_PACKET_BYTES: u32 = 1 << 20;
+/// How long a clean shutdown waits for the outbox to drain to a connected broker.
+const DRAIN_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// A running uplink.
+pub struct MqttUplink {
+    outbox: Arc<Outbox>,
+    client_id: String,
+    topic_prefix: String,
+    quadkey_level: u8,
+    connected: watch::Receiver<bool>,
+    closing: watch::Sender<bool>,
+    tasks: [JoinHandle<()>; 2],
+    runtime: tokio::runtime::Handle,
+}
+
+impl MqttUplink {
+    /// Starts the connection and forwarding tasks on `runtime` (connecting in the
+    /// background: an unreachable broker is retried, not an error).
+    pub fn start(config: &MqttOutput, runtime: &tokio::runtime::Handle) -> anyhow::Result<Self> {
+        let broker = BrokerUrl::parse(&config.broker).map_err(anyhow::Error::msg)?;
+        let mut options = MqttOptions::new(&config.client_id, &broker.host, broker.port);
+        options
+            .set_keep_alive(Duration::from_secs(config.keep_alive_s.max(5)))
+            .set_max_packet_size(Some(MAX_INCOMING_PACKET_BYTES));
+        if broker.tls {
+            options.set_transport(Transport::tls_with_config(tls(config)?));
+        }
+        let qos = match config.qos {
+            0 => QoS::AtMostOnce,
+            1 => QoS::AtLeastOnce,
+            _ => QoS::ExactlyOnce,
+        };
+        let (client, eventloop) = AsyncClient::new(options, CLIENT_CHANNEL);
+        let outbox = Arc::new(Outbox::new(config.buffer_messages as usize));
+        let (connected_tx, connected) = watch::channel(false);
+        let connection = runtime.spawn(drive(
+            eventloop,
+            outbox.clone(),
+            connected_tx,
+            broker.to_string(),
+        ));
+        let (closing, closing_rx) = watch::channel(false);
+        let forwarding = runtime.spawn(forward(
+            client,
+            outbox.clone(),
+            connected.clone(),
+            closing_rx,
+            qos,
+        ));
+        metrics::mqtt_connected(false);
+        Ok(Self {
+            outbox,
+            client_id: config.client_id.clone(),
+            topic_prefix: config.topic_prefix.clone(),
+            quadkey_level: config.quadkey_level,
+            connected,
+            closing,
+            tasks: [connection, forwarding],
+            runtime: runtime.clone(),
+        })
+    }
+
+    /// Queues `object` (its sets in `frame`) for the broker; never waits.
+    pub fn publish_fused(&self, object: &FusedObject, frame: &LocalTangentFrame) {
+        let envelope = FusedEnvelope::new(object, &self.client_id, frame);
+        let quadkey = topic::quadkey(
+            envelope.position.lat_deg,
+            envelope.position.lon_deg,
+            self.quadkey_level,
+        );
+        let message = Message {
+            topic: topic::uplink_topic(
+                &self.topic_prefix,
+                FUSED_MESSAGE_TYPE,
+                &self.client_id,
+                &quadkey,
+            ),
+            payload: envelope.to_json().into_bytes(),
+        };
+        let (dropped, buffered) = self.outbox.push(message);
+        metrics::mqtt_buffered(buffered);
+        if dropped > 0 {
+            metrics::mqtt_overflow(dropped);
+        }
+    }
+
+    /// Hands what the outbox holds to a connected broker, disconnects, and stops both tasks,
+    /// waiting [`DRAIN_TIMEOUT`] at most for each. Called from the pipeline thread (not a
+    /// runtime thread).
+    pub fn close(self) {
+        let Self {
+            outbox,
+            connected,
+            closing,
+            tasks: [connection, forwarding],
+            runtime,
+            ..
+        } = self;
+        closing.send_replace(true);
+        runtime.block_on(async move {
+            // The forwarding task ends after its disconnect request, or at once when not
+            // connected; the connection task once that request is written.
+            let forwarded = tokio::time::timeout(DRAIN_TIMEOUT, forwarding).await;
+            if !*connected.borrow() {
+                connection.abort();
+                return;
+            }
+            let disconnected = tokio::time::timeout(DRAIN_TIMEOUT, connection).await;
+            if forwarded.is_err() || disconnected.is_err() {
+                warn!("MQTT uplink: no clean disconnect within {DRAIN_TIMEOUT:?}");
+            }
+        });
+        if !outbox.is_empty() {
+            warn!(
+                messages = outbox.len(),
+                "MQTT uplink closed with messages unsent"
+            );
+        }
+    }
+}
+
+/// rumqttc's TLS settings from `[outputs.mqtt.tls]` (rustls with the ring provider).
+fn tls(config: &MqttOutput) -> anyhow::Result<TlsConfiguration> {
+    // rumqttc builds its rustls configuration with the process's default provider. rustls
+    // deprecates ring's for lacking post-quantum key exchange; aws-lc-rs has it but needs
+    // cmake and a C cross toolchain per target (see the README's aarch64 notes).
+    #[allow(deprecated)]
+    let _ = rustls::crypto::ring::default_provider().install_default();
+    let tls = config
+        .tls
+        .as_ref()
+        .context("outputs.mqtt: an mqtts:// broker needs [outputs.mqtt.tls]")?;
+    let read = |path: &str| std::fs::read(path).with_context(|| format!("reading `{path}`"));
+    let client_auth = match (&tls.certificate_file, &tls.key_file) {
+        (Some(certificate), Some(key)) => Some((read(certificate)?, read(key)?)),
+        _ => None,
+    };
+    Ok(TlsConfiguration::Simple {
+        ca: read(&tls.ca_file)?,
+        alpn: None,
+        client_auth,
+    })
+}
+
+/// Polls the event loop for ever: tracks the connection state, counts what is written, and
+/// after a failure requeues rumqttc's unfinished publications and waits before retrying.
+async fn drive(
+    mut eventloop: EventLoop,
+    outbox: Arc<Outbox>,
+    connected: watch::Sender<bool>,
+    broker: String,
+) {
+    let mut backoff = MIN_BACKOFF;
+    let mut disconnecting = false;
+    loop {
+        let event = eventloop.poll().await;
+        if disconnecting && event.is_err() {
+            // The broker closed the connection after our DISCONNECT: everything before it
+            // was read. (Closing first, with its acknowledgements unread, would reset the
+            // connection and could discard our last publications in the broker's buffer.)
+            return;
+        }
+        match event {
+            Ok(Event::Incoming(Packet::ConnAck(_))) => {
+                info!(broker = broker.as_str(), "MQTT connected");
+                connected.send_replace(true);
+                metrics::mqtt_connected(true);
+                backoff = MIN_BACKOFF;
+            }
+            Ok(Event::Outgoing(Outgoing::Publish(_))) => metrics::mqtt_sent(),
+            Ok(Event::Outgoing(Outgoing::Disconnect)) => disconnecting = true,
+            Ok(_) => {}
+            Err(e) => {
+                if connected.send_replace(false) {
+                    warn!(broker = broker.as_str(), error = %e, "MQTT connection lost; buffering");
+                }
+                metrics::mqtt_connected(false);
+                metrics::mqtt_connection_error();
+                let unsent: Vec<Message> = eventloop
+                    .pending
+                    .drain(..)
+                    .filter_map(|request| match request {
+                        Request::Publish(publish) => Some(Message {
+                            topic: String::from_utf8_lossy(&publish.topic).into_owned(),
+                            payload: publish.payload.to_vec(),
+                        }),
+                        _ => None,
+                    })
+                    .collect();
+                let dropped = outbox.requeue(unsent);
+                if dropped > 0 {
+                    metrics::mqtt_overflow(dropped);
+                }
+                metrics::mqtt_buffered(outbox.len());
+                tokio::time::sleep(backoff).await;
+                backoff = (backoff * 2).min(MAX_BACKOFF);
+            }
+        }
+    }
+}
+
+/// Hands the outbox's messages to rumqttc, oldest first, while the broker is connected;
+/// once `closing`, hands over what is left (if connected) and disconnects.
+async fn forward(
+    client: AsyncClient,
+    outbox: Arc<Outbox>,
+    mut connected: watch::Receiver<bool>,
+    mut closing: watch::Receiver<bool>,
+    qos: QoS,
+) {
+    loop {
+        let message = tokio::select! {
+            biased;
+            _ = closing.wait_for(|c| *c) => break,
+            message = next_while_connected(&outbox, &mut connected) => message,
+        };
+        metrics::mqtt_buffered(outbox.len());
+        if client
+            .publish(message.topic, qos, false, message.payload)
+            .await
+            .is_err()
+        {
+            return; // the event loop is gone
+        }
+    }
+    if *connected.borrow() {
+        while let Some(message) = outbox.try_pop() {
+            if client
+                .publish(message.topic, qos, false, message.payload)
+                .await
+                .is_err()
+            {
+                return;
+            }
+        }
+        // Queued behind the publications: rumqttc writes them first.
+        let _ = client.disconnect().await;
+    }
+}
+
+/// The oldest message once the broker is connected. Cancelled (by closing) only where it
+/// waits, so it never drops a message it took.
+async fn next_while_connected(outbox: &Outbox, connected: &mut watch::Receiver<bool>) -> Message {
+    loop {
+        if connected.wait_for(|up| *up).await.is_err() {
+            // The connection task is gone: nothing will be sent again.
+            std::future::pending::<()>().await;
+        }
+        let message = outbox.pop().await;
+        if *connected.borrow() {
+            return message;
+        }
+        // The broker went away while this task waited for a message.
+        let dropped = outbox.requeue(vec![message]);
+        if dropped > 0 {
+            metrics::mqtt_overflow(dropped);
+        }
+    }
+}

@@ -1,0 +1,179 @@
+//! A Mosquitto broker on a loopback port for the MQTT tests (Debian's `mosquitto`, started
+//! and stopped by the test), and a subscriber recording every message it is sent.
+
+use std::net::TcpStream;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use rumqttc::{Client, Event, MqttOptions, Packet, QoS};
+
+use super::daemon::free_tcp_port;
+
+/// The broker binary.
+const MOSQUITTO: &str = "mosquitto";
+
+/// A running (or stopped, to be restarted on the same port) Mosquitto.
+pub struct Broker {
+    child: Option<Child>,
+    /// Its loopback TCP port.
+    pub port: u16,
+    dir: PathBuf,
+}
+
+impl Broker {
+    /// Starts a broker with persistence (sessions and queued messages survive a restart);
+    /// `None`, having said why, when Mosquitto is not installed, unless
+    /// `V2XGW_REQUIRE_MOSQUITTO` is set (as in CI), which makes that a failure.
+    pub fn start(name: &str) -> Option<Broker> {
+        let installed = Command::new(MOSQUITTO)
+            .arg("-h")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+            .is_ok();
+        if !installed {
+            assert!(
+                std::env::var_os("V2XGW_REQUIRE_MOSQUITTO").is_none(),
+                "V2XGW_REQUIRE_MOSQUITTO is set but `{MOSQUITTO}` cannot be run"
+            );
+            println!("skipped: `{MOSQUITTO}` is not installed (apt-get install mosquitto)");
+            return None;
+        }
+        let dir = std::env::temp_dir().join(format!("v2xgw-broker-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("broker dir");
+        // Started as root, Mosquitto drops to its own user, which must write its database.
+        std::fs::set_permissions(&dir, std::os::unix::fs::PermissionsExt::from_mode(0o777))
+            .expect("broker dir permissions");
+        let port = free_tcp_port();
+        std::fs::write(
+            dir.join("mosquitto.conf"),
+            format!(
+                "listener {port} 127.0.0.1\nallow_anonymous true\npersistence true\n\
+                 persistence_location {}/\nmax_queued_messages 100000\n",
+                dir.display()
+            ),
+        )
+        .expect("broker config");
+        let mut broker = Broker {
+            child: None,
+            port,
+            dir,
+        };
+        broker.restart();
+        Some(broker)
+    }
+
+    /// Starts the broker (again) on its port and waits until it accepts connections.
+    pub fn restart(&mut self) {
+        assert!(self.child.is_none(), "the broker is running");
+        let child = Command::new(MOSQUITTO)
+            .arg("-c")
+            .arg(self.dir.join("mosquitto.conf"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start mosquitto");
+        self.child = Some(child);
+        let deadline = Instant::now() + Duration::from_secs(10);
+        while TcpStream::connect(("127.0.0.1", self.port)).is_err() {
+            assert!(Instant::now() < deadline, "mosquitto did not listen");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// Stops the broker with SIGTERM (it writes its persistence file) and waits for it.
+    pub fn stop(&mut self) {
+        let mut child = self.child.take().expect("the broker is running");
+        let sent = Command::new("kill")
+            .args(["-TERM", &child.id().to_string()])
+            .status()
+            .expect("kill");
+        assert!(sent.success());
+        child.wait().expect("wait for mosquitto");
+    }
+
+    /// `mqtt://127.0.0.1:PORT`.
+    pub fn url(&self) -> String {
+        format!("mqtt://127.0.0.1:{}", self.port)
+    }
+}
+
+impl Drop for Broker {
+    fn drop(&mut self) {
+        if let Some(mut child) = self.child.take() {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+/// One message received: topic and payload.
+pub type Received = (String, Vec<u8>);
+
+/// A subscriber with a persistent session (MQTT 3.1.1, clean session off, QoS 1), so that
+/// what the broker queued for it while it was away reaches it after a broker restart.
+pub struct Subscriber {
+    messages: Arc<Mutex<Vec<Received>>>,
+}
+
+impl Subscriber {
+    /// Subscribes to `filter` on `broker` and returns once the broker acknowledged it.
+    pub fn start(broker: &Broker, filter: &str) -> Subscriber {
+        let id = format!("test-subscriber-{}-{}", std::process::id(), broker.port);
+        let mut options = MqttOptions::new(id, "127.0.0.1", broker.port);
+        options
+            .set_clean_session(false)
+            .set_keep_alive(Duration::from_secs(5))
+            .set_max_packet_size(1 << 20, 1 << 20);
+        let (client, mut connection) = Client::new(options, 16);
+        let messages = Arc::new(Mutex::new(Vec::new()));
+        let (subscribed_tx, subscribed) = std::sync::mpsc::channel();
+        let sink = messages.clone();
+        let topic_filter = filter.to_owned();
+        std::thread::spawn(move || {
+            for event in connection.iter() {
+                match event {
+                    // A broker that lost the session (it should not: persistence is on)
+                    // gets the subscription again.
+                    Ok(Event::Incoming(Packet::ConnAck(ack))) if !ack.session_present => {
+                        let _ = client.try_subscribe(topic_filter.as_str(), QoS::AtLeastOnce);
+                    }
+                    Ok(Event::Incoming(Packet::Publish(publish))) => sink
+                        .lock()
+                        .unwrap()
+                        .push((publish.topic, publish.payload.to_vec())),
+                    Ok(Event::Incoming(Packet::SubAck(_))) => {
+                        let _ = subscribed_tx.send(());
+                    }
+                    Ok(_) => {}
+                    // Iterating on after an error reconnects.
+                    Err(_) => std::thread::sleep(Duration::from_millis(50)),
+                }
+            }
+        });
+        subscribed
+            .recv_timeout(Duration::from_secs(10))
+            .expect("the broker acknowledged the subscription");
+        Subscriber { messages }
+    }
+
+    /// Every message received so far.
+    pub fn received(&self) -> Vec<Received> {
+        self.messages.lock().unwrap().clone()
+    }
+
+    /// Waits until at least `count` messages arrived (30 s at most: then the caller's checks
+    /// tell what is missing), then 200 ms more for any surplus; returns them all.
+    pub fn wait_for(&self, count: usize) -> Vec<Received> {
+        let deadline = Instant::now() + Duration::from_secs(30);
+        while self.messages.lock().unwrap().len() < count && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        std::thread::sleep(Duration::from_millis(200));
+        self.received()
+    }
+}
