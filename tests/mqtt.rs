@@ -27,18 +27,17 @@ const QUADKEY_LEVEL: usize = 18;
 /// Unix ms of TimestampIts 0 minus the 5 leap seconds TimestampIts counts since 2017.
 const UNIX_MS_AT_ITS_ZERO_SINCE_2017: i64 = 1_072_915_200_000 - 5_000;
 
-/// The `[outputs.mqtt]` table for `broker`, with `extra` keys.
-fn uplink(broker: &Broker, extra: &str) -> String {
+/// The `[outputs.mqtt]` table for the broker at `url`, with `extra` keys (and tables).
+fn uplink(url: &str, extra: &str) -> String {
     format!(
-        "\n[outputs.mqtt]\nbroker = \"{}\"\nclient_id = \"{CLIENT_ID}\"\n\
-         topic_prefix = \"{PREFIX}\"\nquadkey_level = {QUADKEY_LEVEL}\n{extra}\n",
-        broker.url()
+        "\n[outputs.mqtt]\nbroker = \"{url}\"\nclient_id = \"{CLIENT_ID}\"\n\
+         topic_prefix = \"{PREFIX}\"\nquadkey_level = {QUADKEY_LEVEL}\n{extra}\n"
     )
 }
 
-/// A daemon publishing to `broker` (its uplink with `extra` keys) and to a planner socket:
-/// the daemon, its input port and the planner datagrams.
-fn gateway(name: &str, broker: &Broker, extra: &str) -> (Daemon, u16, Receiver<Vec<u8>>) {
+/// A daemon publishing to the broker at `url` (its uplink with `extra` keys) and to a
+/// planner socket: the daemon, its input port and the planner datagrams.
+fn gateway(name: &str, url: &str, extra: &str) -> (Daemon, u16, Receiver<Vec<u8>>) {
     let planner = planner_socket();
     let planner_addr = planner.local_addr().expect("addr");
     let received = listen(planner);
@@ -47,7 +46,7 @@ fn gateway(name: &str, broker: &Broker, extra: &str) -> (Daemon, u16, Receiver<V
         name,
         &format!("bind = \"127.0.0.1:{port}\""),
         planner_addr,
-        &uplink(broker, extra),
+        &uplink(url, extra),
     );
     (daemon, port, received)
 }
@@ -212,7 +211,7 @@ fn fused_objects_arrive_on_their_quadkey_topics_as_documented_one_per_planner_da
         return;
     };
     let subscriber = subscribe(&broker);
-    let (daemon, port, received) = gateway("mqtt-topics", &broker, "");
+    let (daemon, port, received) = gateway("mqtt-topics", &broker.url(), "");
     let datagrams = datagrams();
     feed(&daemon, port, &datagrams, datagrams.len());
     daemon.stop();
@@ -256,7 +255,7 @@ fn a_broker_restart_loses_nothing_the_buffer_holds_and_counts_what_it_could_not(
     let subscriber = subscribe(&broker);
     let (daemon, port, received) = gateway(
         "mqtt-restart",
-        &broker,
+        &broker.url(),
         &format!("buffer_messages = {BUFFER}"),
     );
     let datagrams = datagrams();
@@ -334,4 +333,55 @@ fn a_broker_restart_loses_nothing_the_buffer_holds_and_counts_what_it_could_not(
         got.len()
     );
     assert_matches_replay(all, total);
+}
+
+#[test]
+fn over_tls_with_a_client_certificate_the_objects_arrive_and_an_untrusted_broker_gets_none() {
+    let Some((broker, tls)) = Broker::start_tls("tls") else {
+        return;
+    };
+    let subscriber = subscribe(&broker);
+    let url = format!("mqtts://127.0.0.1:{}", broker.tls_port.expect("TLS port"));
+    let tls_table = |ca: &std::path::Path| {
+        format!(
+            "[outputs.mqtt.tls]\nca_file = \"{}\"\ncertificate_file = \"{}\"\nkey_file = \"{}\"",
+            ca.display(),
+            tls.client.0.display(),
+            tls.client.1.display()
+        )
+    };
+    let datagrams = datagrams();
+
+    // A CA that did not sign the broker's certificate: the handshake fails every time, the
+    // objects wait in the buffer, nothing reaches the broker.
+    let (daemon, port, _) = gateway("mqtt-untrusted", &url, &tls_table(&tls.other_ca));
+    feed(&daemon, port, &datagrams[..140], 140);
+    let status = daemon.wait_for(
+        |s| s["mqtt"]["connection_errors"].as_u64() >= Some(2),
+        "failed handshakes",
+    );
+    assert_eq!(status["mqtt"]["connected"], 0, "{}", status["mqtt"]);
+    assert_eq!(status["mqtt"]["sent"], Value::Null, "{}", status["mqtt"]);
+    assert_eq!(
+        status["mqtt"]["buffered"], status["objects_published"],
+        "{}",
+        status["mqtt"]
+    );
+    daemon.stop();
+
+    // The broker's CA and a client certificate it accepts.
+    let (daemon, port, received) = gateway("mqtt-tls", &url, &tls_table(&tls.ca));
+    feed(&daemon, port, &datagrams, datagrams.len());
+    daemon.stop();
+    let planned = planner_objects(&received);
+    let messages = subscriber.wait_for(planned.len());
+    assert_eq!(
+        messages.len(),
+        planned.len(),
+        "only the trusted gateway's, all of them"
+    );
+    let validator = envelope_validator();
+    for (message, object) in messages.iter().zip(&planned) {
+        assert_eq!(&checked(message, &validator, &[]), object);
+    }
 }

@@ -19,10 +19,156 @@ pub struct Broker {
     child: Option<Child>,
     /// Its loopback TCP port.
     pub port: u16,
+    /// Its TLS port, if it has one (see [`Broker::start_tls`]).
+    pub tls_port: Option<u16>,
     dir: PathBuf,
 }
 
+/// PEM files for a TLS broker and its clients, made with the `openssl` command.
+pub struct TlsFiles {
+    /// The CA that signed the broker's and the client's certificates.
+    pub ca: PathBuf,
+    /// A client certificate the broker accepts, and its key.
+    pub client: (PathBuf, PathBuf),
+    /// A CA that signed neither.
+    pub other_ca: PathBuf,
+}
+
+/// Runs `openssl` with `args` in `dir`.
+fn openssl(dir: &std::path::Path, args: &[&str]) {
+    let out = Command::new("openssl")
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run openssl");
+    assert!(
+        out.status.success(),
+        "openssl {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// A CA (`name`.pem / .key) in `dir`.
+fn make_ca(dir: &std::path::Path, name: &str) {
+    let (cert, key) = (format!("{name}.pem"), format!("{name}.key"));
+    openssl(
+        dir,
+        &[
+            "req",
+            "-x509",
+            "-newkey",
+            "ec",
+            "-pkeyopt",
+            "ec_paramgen_curve:P-256",
+            "-nodes",
+            "-days",
+            "2",
+            "-subj",
+            &format!("/CN={name}"),
+            "-keyout",
+            &key,
+            "-out",
+            &cert,
+        ],
+    );
+}
+
+/// A certificate `name`.pem / .key in `dir`, signed by the CA `ca`, for `san`.
+fn make_certificate(dir: &std::path::Path, name: &str, ca: &str, san: &str) {
+    let (cert, key, csr) = (
+        format!("{name}.pem"),
+        format!("{name}.key"),
+        format!("{name}.csr"),
+    );
+    openssl(
+        dir,
+        &[
+            "req",
+            "-newkey",
+            "ec",
+            "-pkeyopt",
+            "ec_paramgen_curve:P-256",
+            "-nodes",
+            "-subj",
+            &format!("/CN={name}"),
+            "-keyout",
+            &key,
+            "-out",
+            &csr,
+        ],
+    );
+    std::fs::write(
+        dir.join(format!("{name}.ext")),
+        format!("subjectAltName={san}\n"),
+    )
+    .expect("extension file");
+    openssl(
+        dir,
+        &[
+            "x509",
+            "-req",
+            "-in",
+            &csr,
+            "-CA",
+            &format!("{ca}.pem"),
+            "-CAkey",
+            &format!("{ca}.key"),
+            "-CAcreateserial",
+            "-days",
+            "2",
+            "-extfile",
+            &format!("{name}.ext"),
+            "-out",
+            &cert,
+        ],
+    );
+}
+
 impl Broker {
+    /// [`Broker::start`] with a second listener on [`Broker::tls_port`] that speaks TLS
+    /// and requires a client certificate of the test CA; `None` like `start`, or when
+    /// `openssl` is missing (a failure under `V2XGW_REQUIRE_MOSQUITTO`).
+    pub fn start_tls(name: &str) -> Option<(Broker, TlsFiles)> {
+        let mut broker = Broker::start(name)?;
+        if Command::new("openssl").arg("version").output().is_err() {
+            assert!(
+                std::env::var_os("V2XGW_REQUIRE_MOSQUITTO").is_none(),
+                "V2XGW_REQUIRE_MOSQUITTO is set but `openssl` cannot be run"
+            );
+            println!("skipped: `openssl` is not installed");
+            return None;
+        }
+        let dir = broker.dir.clone();
+        make_ca(&dir, "ca");
+        make_ca(&dir, "other-ca");
+        make_certificate(&dir, "broker", "ca", "IP:127.0.0.1");
+        make_certificate(&dir, "client", "ca", "DNS:truck-1001");
+        for entry in std::fs::read_dir(&dir).expect("broker dir") {
+            let path = entry.expect("entry").path();
+            // Mosquitto reads its key as its own user.
+            std::fs::set_permissions(&path, std::os::unix::fs::PermissionsExt::from_mode(0o644))
+                .expect("permissions");
+        }
+        let tls_port = free_tcp_port();
+        let config = dir.join("mosquitto.conf");
+        let mut text = std::fs::read_to_string(&config).expect("broker config");
+        text.push_str(&format!(
+            "listener {tls_port} 127.0.0.1\ncafile {0}/ca.pem\ncertfile {0}/broker.pem\n\
+             keyfile {0}/broker.key\nrequire_certificate true\n",
+            dir.display()
+        ));
+        std::fs::write(&config, text).expect("broker config");
+        broker.stop();
+        broker.tls_port = Some(tls_port);
+        broker.restart();
+        let files = TlsFiles {
+            ca: dir.join("ca.pem"),
+            client: (dir.join("client.pem"), dir.join("client.key")),
+            other_ca: dir.join("other-ca.pem"),
+        };
+        Some((broker, files))
+    }
+
     /// Starts a broker with persistence (sessions and queued messages survive a restart);
     /// `None`, having said why, when Mosquitto is not installed, unless
     /// `V2XGW_REQUIRE_MOSQUITTO` is set (as in CI), which makes that a failure.
@@ -60,6 +206,7 @@ impl Broker {
         let mut broker = Broker {
             child: None,
             port,
+            tls_port: None,
             dir,
         };
         broker.restart();
@@ -78,9 +225,14 @@ impl Broker {
             .expect("start mosquitto");
         self.child = Some(child);
         let deadline = Instant::now() + Duration::from_secs(10);
-        while TcpStream::connect(("127.0.0.1", self.port)).is_err() {
-            assert!(Instant::now() < deadline, "mosquitto did not listen");
-            std::thread::sleep(Duration::from_millis(20));
+        for port in std::iter::once(self.port).chain(self.tls_port) {
+            while TcpStream::connect(("127.0.0.1", port)).is_err() {
+                assert!(
+                    Instant::now() < deadline,
+                    "mosquitto did not listen on {port}"
+                );
+                std::thread::sleep(Duration::from_millis(20));
+            }
         }
     }
 

@@ -218,6 +218,15 @@ async fn drive(
             Err(e) => {
                 if connected.send_replace(false) {
                     warn!(broker = broker.as_str(), error = %e, "MQTT connection lost; buffering");
+                } else if backoff == MIN_BACKOFF || backoff == MAX_BACKOFF {
+                    // The first failed attempt, then one line per attempt at the longest
+                    // backoff: every 10 s while the broker stays unreachable.
+                    warn!(
+                        broker = broker.as_str(),
+                        error = %e,
+                        buffered = outbox.len(),
+                        "MQTT broker unreachable; buffering"
+                    );
                 }
                 metrics::mqtt_connected(false);
                 metrics::mqtt_connection_error();
