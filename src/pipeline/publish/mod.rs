@@ -271,6 +271,8 @@ pub fn fuse_tracks(
             occupancy_ego,
             heading_deg: v2xgw_frames::heading_deg_from_yaw_rad(heading.theta()),
             heading_half_width_deg: heading.half_width().to_degrees(),
+            length_bounds_m: [length.lo_m, length.hi_m],
+            width_bounds_m: [width.lo_m, width.hi_m],
             sources,
             flags,
         });

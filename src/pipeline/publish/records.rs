@@ -125,6 +125,10 @@ pub struct FusedObject {
     pub heading_deg: f64,
     /// Heading interval half-width, degrees (180: unknown).
     pub heading_half_width_deg: f64,
+    /// Bounds `[lo, hi]` on the length along the heading, m: the members' common interval.
+    pub length_bounds_m: [f64; 2],
+    /// Bounds `[lo, hi]` on the width across the heading, m.
+    pub width_bounds_m: [f64; 2],
     /// The tracks fused.
     pub sources: Vec<SourceRecord>,
     /// Consistency flags.
