@@ -1,7 +1,8 @@
-//! The MQTT uplink against a real broker (Mosquitto on loopback, started by the test): the
-//! daemon's fused objects arrive on its-client's topic layout, in the documented envelope,
-//! one message per planner datagram; a broker restart loses nothing the buffer holds, what
-//! the buffer could not hold is counted, and the planner output stays the replay's.
+//! The MQTT uplink and downlink against a real broker (Mosquitto on loopback, started by the
+//! test): the daemon's fused objects arrive on its-client's topic layout, in the documented
+//! envelope, one message per planner datagram, over TLS too; a broker restart loses nothing
+//! the buffer holds, what the buffer could not hold is counted, and the planner output stays
+//! the replay's; a second gateway fuses the first one's road users and holds the truth.
 
 mod common;
 
@@ -18,6 +19,7 @@ use common::daemon::{
     Daemon,
 };
 use common::repo;
+use v2xgw_codec::link::{parse_datagram, Framing};
 
 const CLIENT_ID: &str = "truck-1001";
 const PREFIX: &str = "fleet/test";
@@ -27,10 +29,11 @@ const QUADKEY_LEVEL: usize = 18;
 /// Unix ms of TimestampIts 0 minus the 5 leap seconds TimestampIts counts since 2017.
 const UNIX_MS_AT_ITS_ZERO_SINCE_2017: i64 = 1_072_915_200_000 - 5_000;
 
-/// The `[outputs.mqtt]` table for the broker at `url`, with `extra` keys (and tables).
-fn uplink(url: &str, extra: &str) -> String {
+/// The `[outputs.mqtt]` table for the broker at `url` as `client_id`, with `extra` keys
+/// (and tables).
+fn uplink(url: &str, client_id: &str, extra: &str) -> String {
     format!(
-        "\n[outputs.mqtt]\nbroker = \"{url}\"\nclient_id = \"{CLIENT_ID}\"\n\
+        "\n[outputs.mqtt]\nbroker = \"{url}\"\nclient_id = \"{client_id}\"\n\
          topic_prefix = \"{PREFIX}\"\nquadkey_level = {QUADKEY_LEVEL}\n{extra}\n"
     )
 }
@@ -38,6 +41,16 @@ fn uplink(url: &str, extra: &str) -> String {
 /// A daemon publishing to the broker at `url` (its uplink with `extra` keys) and to a
 /// planner socket: the daemon, its input port and the planner datagrams.
 fn gateway(name: &str, url: &str, extra: &str) -> (Daemon, u16, Receiver<Vec<u8>>) {
+    gateway_as(name, url, CLIENT_ID, extra)
+}
+
+/// [`gateway`] with its own client id.
+fn gateway_as(
+    name: &str,
+    url: &str,
+    client_id: &str,
+    extra: &str,
+) -> (Daemon, u16, Receiver<Vec<u8>>) {
     let planner = planner_socket();
     let planner_addr = planner.local_addr().expect("addr");
     let received = listen(planner);
@@ -46,7 +59,7 @@ fn gateway(name: &str, url: &str, extra: &str) -> (Daemon, u16, Receiver<Vec<u8>
         name,
         &format!("bind = \"127.0.0.1:{port}\""),
         planner_addr,
-        &uplink(url, extra),
+        &uplink(url, client_id, extra),
     );
     (daemon, port, received)
 }
@@ -205,6 +218,19 @@ fn feed(daemon: &Daemon, port: u16, datagrams: &[Vec<u8>], total: usize) -> Valu
     )
 }
 
+/// Sends each step's (port, datagram) pairs, one step every `period_ms`, from a thread.
+fn paced(steps: Vec<Vec<(u16, Vec<u8>)>>, period_ms: u64) -> std::thread::JoinHandle<()> {
+    std::thread::spawn(move || {
+        let sender = std::net::UdpSocket::bind("127.0.0.1:0").expect("sender");
+        for step in steps {
+            for (port, d) in step {
+                sender.send_to(&d, ("127.0.0.1", port)).expect("send");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(period_ms));
+        }
+    })
+}
+
 #[test]
 fn fused_objects_arrive_on_their_quadkey_topics_as_documented_one_per_planner_datagram() {
     let Some(broker) = Broker::start("topics") else {
@@ -263,15 +289,11 @@ fn a_broker_restart_loses_nothing_the_buffer_holds_and_counts_what_it_could_not(
     // The capture at about 3x real time, one 100 ms step (7 datagrams) every 30 ms: the
     // input is never quiet (the daemon would publish on its own after 200 ms), so the
     // planner output must be the replay's, broker or not.
-    let feeder = std::thread::spawn(move || {
-        let sender = std::net::UdpSocket::bind("127.0.0.1:0").expect("sender");
-        for step in datagrams.chunks(7) {
-            for d in step {
-                sender.send_to(d, ("127.0.0.1", port)).expect("send");
-            }
-            std::thread::sleep(std::time::Duration::from_millis(30));
-        }
-    });
+    let steps = datagrams
+        .chunks(7)
+        .map(|step| step.iter().map(|d| (port, d.clone())).collect())
+        .collect();
+    let feeder = paced(steps, 30);
     let processed = |share: usize| move |s: &Value| s["received"].as_u64() >= Some(share as u64);
     daemon.wait_for(processed(total / 3), "a third of the capture");
     broker.stop();
@@ -384,4 +406,144 @@ fn over_tls_with_a_client_certificate_the_objects_arrive_and_an_untrusted_broker
     for (message, object) in messages.iter().zip(&planned) {
         assert_eq!(&checked(message, &validator, &[]), object);
     }
+}
+
+/// The StationID in the ITS PDU header of a C2P datagram's message (bytes 2..6 of the
+/// facilities PDU: protocolVersion and messageID take one byte each, then the 32-bit id);
+/// `None` for a record without a message (the OBU's NAV records).
+fn sender_station(datagram: &[u8]) -> Option<u32> {
+    let parsed = parse_datagram(Framing::C2p, datagram).expect("a capture datagram");
+    let header = parsed.pdu?.get(2..6)?;
+    Some(u32::from_be_bytes(header.try_into().ok()?))
+}
+
+#[test]
+fn a_gateway_fuses_another_gateway_s_road_users_from_the_downlink_and_still_holds_the_truth() {
+    // The stations that see the pedestrian: the side vehicle and the RSU.
+    const WITNESSES: [u32; 2] = [1003, 2001];
+    const A_AS_SEEN_BY_B: u64 = 5_000_001;
+    let Some(broker) = Broker::start("two-gateways") else {
+        return;
+    };
+    let url = broker.url();
+    // A hears every station; B hears neither witness of the pedestrian, and reads A.
+    let (a, a_port, a_planner) = gateway_as("gateway-a", &url, "gateway-a", "");
+    let downlink = format!(
+        "[outputs.mqtt.downlink]\ntopic = \"{PREFIX}/inQueue/v2x/fused/gateway-a/#\"\n\
+         station_type = \"road_side_unit\"\n\
+         [outputs.mqtt.downlink.clients]\ngateway-a = {A_AS_SEEN_BY_B}"
+    );
+    let (b, b_port, b_planner) = gateway_as("gateway-b", &url, "gateway-b", &downlink);
+    // Give B's subscription time to reach the broker before A publishes.
+    b.wait_for(|s| s["mqtt"]["connected"] == 1, "B connected");
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let heard_by_a_only = |d: &Vec<u8>| sender_station(d).is_some_and(|id| WITNESSES.contains(&id));
+    let datagrams = datagrams();
+    let to_b = datagrams.iter().filter(|d| !heard_by_a_only(d)).count();
+    // Half real time: A's road users reach B well within B's staleness limits.
+    let steps = datagrams
+        .chunks(7)
+        .map(|step| {
+            step.iter()
+                .flat_map(|d| {
+                    let b = (!heard_by_a_only(d)).then(|| (b_port, d.clone()));
+                    std::iter::once((a_port, d.clone())).chain(b)
+                })
+                .collect()
+        })
+        .collect();
+    paced(steps, 50).join().expect("feeder");
+    a.wait_for(
+        |s| s["received"] == datagrams.len() as u64,
+        "A to take every datagram",
+    );
+    let status = b.wait_for(|s| s["received"] == to_b as u64, "B to take its datagrams");
+    let outcomes = status["downlink_by_outcome"].clone();
+    a.stop();
+    b.stop();
+    let tracked = outcomes["tracked"].as_u64().unwrap_or(0);
+    for (outcome, count) in outcomes.as_object().expect("outcomes") {
+        // Only timing may keep one of A's road users out: nothing is malformed, foreign
+        // or second-hand.
+        assert!(
+            ["tracked", "stale", "future", "out_of_order"].contains(&outcome.as_str()),
+            "{outcome}: {count}"
+        );
+    }
+    let rejected: u64 = outcomes
+        .as_object()
+        .unwrap()
+        .iter()
+        .filter(|(k, _)| *k != "tracked")
+        .filter_map(|(_, v)| v.as_u64())
+        .sum();
+    assert!(tracked > 10 * rejected.max(1), "{outcomes}");
+
+    // A's fused ids, by the road user their sources name.
+    let truth = common::truth_steps("fixtures/scenario/occluded_crossing.truth.ndjson");
+    let step_at = |time: f64| truth.iter().find(|s| s.timestamp_its_ms as f64 == time);
+    let mut a_actor: std::collections::BTreeMap<u64, String> = Default::default();
+    for object in planner_objects(&a_planner) {
+        let Some(step) = step_at(object["time_its_ms"].as_f64().unwrap()) else {
+            continue;
+        };
+        if let Some(user) = common::source_road_user(step, &object["sources"][0]) {
+            a_actor.insert(object["fused_id"].as_u64().unwrap(), user.name.clone());
+        }
+    }
+    // Every one of B's road users at a truth step holds its actor; some of them are the
+    // pedestrian B knows only from A.
+    let (mut checked, mut pedestrian_from_a_only) = (0, 0);
+    for object in planner_objects(&b_planner) {
+        let Some(step) = step_at(object["time_its_ms"].as_f64().unwrap()) else {
+            continue;
+        };
+        let sources = object["sources"].as_array().unwrap();
+        let actors: BTreeSet<String> = sources
+            .iter()
+            .map(|s| {
+                if s["remote"] == true {
+                    assert_eq!(s["station_id"].as_u64(), Some(A_AS_SEEN_BY_B));
+                    a_actor[&s["object_id"].as_u64().expect("A's fused id")].clone()
+                } else {
+                    common::source_road_user(step, s)
+                        .expect("a road user")
+                        .name
+                        .clone()
+                }
+            })
+            .collect();
+        assert_eq!(actors.len(), 1, "B fused different road users: {actors:?}");
+        let name = actors.first().unwrap();
+        let user = step.road_user(name).expect("in the truth");
+        let time = &object["time_its_ms"];
+        assert!(
+            common::zonotope(&object["state_enu"])
+                .contains(&common::TruthGeometry::state(user))
+                .unwrap(),
+            "{name} at {time}: truth outside B's state set"
+        );
+        let occupancy = common::zonotope(&object["occupancy_enu"]);
+        for corner in user.corners() {
+            assert!(
+                occupancy
+                    .contains(&nalgebra::DVector::from_row_slice(&corner))
+                    .unwrap(),
+                "{name} at {time}: a footprint corner outside B's occupancy set"
+            );
+        }
+        checked += 1;
+        if name == "pedestrian" && sources.iter().all(|s| s["remote"] == true) {
+            pedestrian_from_a_only += 1;
+        }
+    }
+    assert!(checked > 100, "{checked}");
+    assert!(
+        pedestrian_from_a_only > 0,
+        "B never saw the pedestrian through A"
+    );
+    println!(
+        "B tracked {tracked} of A's road users ({outcomes}); {checked} of its objects hold \
+         their actor, {pedestrian_from_a_only} of them the pedestrian, whom only A's senders see"
+    );
 }

@@ -12,9 +12,9 @@ use anyhow::{bail, Context};
 use serde_json::json;
 
 use v2xgw::daemon::metrics::{
-    DECODED, DROPPED, KERNEL_DROPS, MQTT_BUFFERED, MQTT_CONNECTED, MQTT_CONNECTION_ERRORS,
-    MQTT_OVERFLOW, MQTT_SENT, PUBLISHED, RECEIVED, REJECTED, SENDER_MEASUREMENT_TIME,
-    SENDER_READING, SENDER_SUSPECT, TRACKS,
+    DECODED, DOWNLINK, DROPPED, KERNEL_DROPS, MQTT_BUFFERED, MQTT_CONNECTED,
+    MQTT_CONNECTION_ERRORS, MQTT_OVERFLOW, MQTT_SENT, PUBLISHED, RECEIVED, REJECTED,
+    SENDER_MEASUREMENT_TIME, SENDER_READING, SENDER_SUSPECT, TRACKS,
 };
 
 /// Arguments of `v2xgw status`.
@@ -91,6 +91,8 @@ struct Status {
     /// The MQTT uplink's figures (`connected`, `sent`, `buffered`, `overflow`,
     /// `connection_errors`); empty without an uplink.
     mqtt: BTreeMap<&'static str, u64>,
+    /// Downlink messages by outcome (`tracked` or a rejection reason).
+    downlink: BTreeMap<String, u64>,
 }
 
 impl Status {
@@ -139,6 +141,7 @@ impl Status {
                 REJECTED => &mut status.rejected,
                 DROPPED => &mut status.dropped,
                 KERNEL_DROPS => &mut status.kernel_drops,
+                DOWNLINK => &mut status.downlink,
                 TRACKS => {
                     status.tracks = value;
                     continue;
@@ -200,6 +203,7 @@ impl Status {
             "measurement_time_by_sender": self.measurement_time,
             "readings_by_sender": self.readings,
             "mqtt": (!self.mqtt.is_empty()).then_some(&self.mqtt),
+            "downlink_by_outcome": self.downlink,
         })
     }
 }

@@ -211,6 +211,27 @@ pub struct MqttOutput {
     pub quadkey_level: u8,
     /// TLS files (PEM), with an `mqtts://` broker only.
     pub tls: Option<MqttTls>,
+    /// Fused road users of other gateways, read from the same broker.
+    pub downlink: Option<MqttDownlink>,
+}
+
+/// `[outputs.mqtt.downlink]`: other gateways' fused road users as one more source.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MqttDownlink {
+    /// Topic filter subscribed to (wildcards allowed).
+    pub topic: String,
+    /// Station type the remote sources are listed as; its `[station_types]` bounds give the
+    /// vertical offset for moving their sets between tangent planes.
+    #[serde(default = "default_downlink_station_type")]
+    pub station_type: String,
+    /// The accepted publishers: client id (`source_uuid`) -> the station id their road users
+    /// are listed under in `sources`.
+    pub clients: BTreeMap<String, u32>,
+}
+
+fn default_downlink_station_type() -> String {
+    "unknown".to_owned()
 }
 
 fn default_topic_prefix() -> String {

@@ -664,7 +664,7 @@ pub const KEYS: &[KeySpec] = &[
         "outputs.mqtt",
         Kind::Table(
             "an [outputs.mqtt] table with broker, client_id and optionally topic_prefix, qos, \
-             keep_alive_s, buffer_messages, quadkey_level and tls",
+             keep_alive_s, buffer_messages, quadkey_level, tls and downlink",
         ),
         "the fused road users to an MQTT broker",
     ),
@@ -727,6 +727,36 @@ pub const KEYS: &[KeySpec] = &[
         "outputs.mqtt.tls.key_file",
         Kind::Text("a PEM file path, with certificate_file"),
         "private key of the client certificate",
+    ),
+    key(
+        "outputs.mqtt.downlink",
+        Kind::Table(
+            "an [outputs.mqtt.downlink] table with topic, clients and optionally station_type",
+        ),
+        "other gateways' fused road users, read from the broker as one more source",
+    ),
+    key(
+        "outputs.mqtt.downlink.topic",
+        Kind::Text("an MQTT topic filter: `+` a whole level, `#` the whole last level"),
+        "topic filter subscribed to",
+    ),
+    key(
+        "outputs.mqtt.downlink.station_type",
+        Kind::Text("a station type name, as the [station_types] table names"),
+        "station type the remote sources are listed as, whose bounds apply",
+    ),
+    key(
+        "outputs.mqtt.downlink.clients",
+        Kind::Table("a table of `client_id = station_id` entries, at least one"),
+        "the gateways whose road users are accepted",
+    ),
+    key(
+        "outputs.mqtt.downlink.clients.*",
+        Kind::Integer {
+            min: 0,
+            max: u32::MAX as u64,
+        },
+        "station id a client's road users are listed under in `sources`",
     ),
     key(
         "metrics",

@@ -74,6 +74,14 @@ fn every_key() -> String {
         ("# ca_file = ", "ca_file = "),
         ("# certificate_file = ", "certificate_file = "),
         ("# key_file = ", "key_file = "),
+        ("# [outputs.mqtt.downlink]", "[outputs.mqtt.downlink]"),
+        ("# topic = ", "topic = "),
+        ("# station_type = ", "station_type = "),
+        (
+            "# [outputs.mqtt.downlink.clients]",
+            "[outputs.mqtt.downlink.clients]",
+        ),
+        ("# edge-sodertalje = ", "edge-sodertalje = "),
     ])
 }
 

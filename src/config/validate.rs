@@ -12,7 +12,8 @@ use crate::pipeline::senders::SuspectSettings;
 
 use super::locate::KeyPath;
 use super::schema::{
-    ClassBounds, Config, Ego, Input, MqttOutput, Origin, Outputs, PoseSource, Tracking,
+    ClassBounds, Config, Ego, Input, MqttDownlink, MqttOutput, Origin, Outputs, PoseSource,
+    Tracking,
 };
 use super::spec;
 
@@ -522,6 +523,9 @@ fn mqtt_output(c: &mut Checker, path: &KeyPath, mqtt: &MqttOutput) {
     c.integer(path.key("keep_alive_s"), mqtt.keep_alive_s);
     c.integer(path.key("buffer_messages"), mqtt.buffer_messages);
     c.integer(path.key("quadkey_level"), u64::from(mqtt.quadkey_level));
+    if let Some(downlink) = &mqtt.downlink {
+        mqtt_downlink(c, &path.key("downlink"), downlink, &mqtt.client_id);
+    }
     let tls_broker = broker.as_ref().is_ok_and(|b| b.tls);
     let Some(tls) = &mqtt.tls else {
         if tls_broker {
@@ -555,5 +559,46 @@ fn mqtt_output(c: &mut Checker, path: &KeyPath, mqtt: &MqttOutput) {
             pairing,
         ),
         _ => {}
+    }
+}
+
+fn mqtt_downlink(c: &mut Checker, path: &KeyPath, downlink: &MqttDownlink, own_id: &str) {
+    if let Some(what) = topic::filter_problem(&downlink.topic) {
+        c.against_spec(path.key("topic"), what);
+    }
+    name_in(
+        c,
+        &path.key("station_type"),
+        &downlink.station_type,
+        &table_names()[1..],
+        "a station type",
+    );
+    let clients = path.key("clients");
+    if downlink.clients.is_empty() {
+        c.against_spec(clients.clone(), "no client listed");
+    }
+    let mut station_ids = BTreeMap::new();
+    for (client, &station_id) in &downlink.clients {
+        let entry = clients.key(client);
+        if let Some(what) = topic::client_id_problem(client) {
+            c.report(
+                entry.clone(),
+                what,
+                "a client id as outputs.mqtt.client_id allows",
+            );
+        } else if client == own_id {
+            c.report(
+                entry.clone(),
+                "this gateway's own client id",
+                "other gateways' client ids (its own messages are never read back)",
+            );
+        }
+        if let Some(other) = station_ids.insert(station_id, client) {
+            c.report(
+                entry,
+                format!("station id {station_id} is also `{other}`'s"),
+                "a station id of its own per client",
+            );
+        }
     }
 }

@@ -10,6 +10,7 @@ use metrics_exporter_prometheus::PrometheusBuilder;
 use std::collections::BTreeMap;
 
 use crate::pipeline::accounting::Outcome;
+use crate::pipeline::remote::DownlinkRejection;
 use crate::pipeline::senders::SenderReport;
 
 /// Datagrams received per input (counted before the queue).
@@ -45,6 +46,9 @@ pub const MQTT_BUFFERED: &str = "v2xgw_mqtt_buffered_messages";
 pub const MQTT_OVERFLOW: &str = "v2xgw_mqtt_buffer_overflow_total";
 /// Failed MQTT connections and connection attempts.
 pub const MQTT_CONNECTION_ERRORS: &str = "v2xgw_mqtt_connection_errors_total";
+
+/// Downlink messages, by outcome: `tracked` or the reason they were not used.
+pub const DOWNLINK: &str = "v2xgw_downlink_messages_total";
 
 /// Per CPM v1 sender (`station_id`), field (`field`) and reading the configuration allows
 /// (`reading`): 1 while the reading is still applied, 0 once the sender's data ruled it out.
@@ -125,6 +129,15 @@ pub fn mqtt_overflow(messages: usize) {
 /// Counts a failed MQTT connection or connection attempt.
 pub fn mqtt_connection_error() {
     counter!(MQTT_CONNECTION_ERRORS).increment(1);
+}
+
+/// Counts a downlink message's outcome.
+pub fn downlink(outcome: Result<(), DownlinkRejection>) {
+    let label = match &outcome {
+        Ok(()) => "tracked",
+        Err(rejection) => rejection.label(),
+    };
+    counter!(DOWNLINK, "outcome" => label).increment(1);
 }
 
 /// Sets the suspect and decision gauges of every sender that was ever suspect or decided.

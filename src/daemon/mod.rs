@@ -23,6 +23,7 @@ use tracing::{info, warn};
 use crate::config::Config;
 use crate::pipeline::accounting::Outcome;
 use crate::pipeline::reasons::DropReason;
+use crate::pipeline::remote::DownlinkRejection;
 use crate::pipeline::Pipeline;
 use worker::{Event, Outputs};
 
@@ -57,8 +58,14 @@ async fn serve(config_path: &Path, config: Config) -> anyhow::Result<()> {
         .map(socket::open)
         .collect::<anyhow::Result<Vec<_>>>()?;
     metrics::install(listen)?;
-    let outputs = Outputs::open(&config, &tokio::runtime::Handle::current())?;
     let (events, queue) = sync_channel::<Event>(QUEUE_CAPACITY);
+    let downlink_events = events.clone();
+    let on_downlink = Box::new(move |payload| {
+        if let Err(TrySendError::Full(_)) = downlink_events.try_send(Event::Downlink(payload)) {
+            metrics::downlink(Err(DownlinkRejection::QueueFull));
+        }
+    });
+    let outputs = Outputs::open(&config, &tokio::runtime::Handle::current(), on_downlink)?;
     let mut receivers = Vec::new();
     let mut bound_ports = Vec::new();
     for (index, (input, socket)) in config.inputs.iter().zip(sockets).enumerate() {

@@ -12,7 +12,7 @@ use v2xgw_frames::geodesy::LocalTangentFrame;
 use super::metrics;
 use super::supervisor::Watchdog;
 use crate::config::Config;
-use crate::outputs::mqtt::MqttUplink;
+use crate::outputs::mqtt::{DownlinkSink, MqttUplink};
 use crate::outputs::ndjson::NdjsonSink;
 use crate::outputs::object_json;
 use crate::outputs::planner::PlannerSender;
@@ -34,6 +34,8 @@ pub enum Event {
         /// The bytes.
         bytes: Vec<u8>,
     },
+    /// A message from the MQTT downlink: another gateway's fused road user.
+    Downlink(Vec<u8>),
     /// A new, validated configuration (SIGHUP).
     Reload(Box<Config>),
     /// Drain what is queued before this, flush, stop.
@@ -48,8 +50,13 @@ pub struct Outputs {
 }
 
 impl Outputs {
-    /// Opens the configured outputs; the MQTT uplink's tasks run on `runtime`.
-    pub fn open(config: &Config, runtime: &tokio::runtime::Handle) -> anyhow::Result<Self> {
+    /// Opens the configured outputs; the MQTT uplink's tasks run on `runtime`, and downlink
+    /// messages go to `on_downlink`.
+    pub fn open(
+        config: &Config,
+        runtime: &tokio::runtime::Handle,
+        on_downlink: DownlinkSink,
+    ) -> anyhow::Result<Self> {
         let ndjson = NdjsonSink::open(&config.outputs.ndjson, config.outputs.rotate_bytes)
             .with_context(|| format!("outputs.ndjson `{}`", config.outputs.ndjson))?;
         let planner = config
@@ -62,7 +69,7 @@ impl Outputs {
             .outputs
             .mqtt
             .as_ref()
-            .map(|mqtt| MqttUplink::start(mqtt, runtime))
+            .map(|mqtt| MqttUplink::start(mqtt, runtime, on_downlink))
             .transpose()
             .context("outputs.mqtt")?;
         Ok(Self {
@@ -154,6 +161,10 @@ pub fn run(
                 if let Some(clock) = pipeline.clock_unix_ns() {
                     last_data = Some((clock, Instant::now()));
                 }
+            }
+            Event::Downlink(payload) => {
+                metrics::downlink(pipeline.ingest_remote(&payload));
+                metrics::tracks(pipeline.track_count());
             }
             Event::Reload(config) => match pipeline.reconfigure(&config) {
                 Ok(()) => info!("configuration reloaded"),

@@ -26,6 +26,7 @@ pub mod publish;
 mod rate_limit;
 mod readings;
 pub mod reasons;
+pub mod remote;
 pub mod senders;
 pub mod settings;
 mod stations;
@@ -286,6 +287,7 @@ impl Pipeline {
             reduction_order: self.settings.reduction_order,
             per_source_sets: self.settings.per_source_sets,
             senders: &self.senders,
+            downlink: self.settings.downlink.as_ref(),
         };
         fuse_tracks(&self.tracks, &mut self.associator, &context, time_ms)
     }

@@ -64,6 +64,28 @@ pub struct Settings {
     pub ego_width_m: f64,
     /// The configured origin (lat deg, lon deg, alt m); `None`: the first ego fix.
     pub origin: Option<(f64, f64, f64)>,
+    /// The MQTT downlink's sources, if one is configured.
+    pub downlink: Option<DownlinkSettings>,
+}
+
+/// Who the MQTT downlink accepts and how their road users are listed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DownlinkSettings {
+    /// This gateway's own client id (its messages are never read back).
+    pub own_client_id: String,
+    /// Accepted client ids and the station id each one's road users are listed under.
+    pub clients: BTreeMap<String, u32>,
+    /// Station type of the remote sources.
+    pub station_type: StationType,
+    /// Bound on how far a remote road user may lie off its sender's tangent plane, m.
+    pub vertical_offset_m: f64,
+}
+
+impl DownlinkSettings {
+    /// Whether `station_id` names a downlink source.
+    pub fn is_remote(&self, station_id: u32) -> bool {
+        self.clients.values().any(|&id| id == station_id)
+    }
 }
 
 impl Settings {
@@ -157,7 +179,19 @@ impl Settings {
             }
             _ => None,
         };
+        let downlink = config.outputs.mqtt.as_ref().and_then(|mqtt| {
+            let downlink = mqtt.downlink.as_ref()?;
+            let station_type =
+                StationType::from_name(&downlink.station_type).unwrap_or(StationType::Unknown);
+            Some(DownlinkSettings {
+                own_client_id: mqtt.client_id.clone(),
+                clients: downlink.clients.clone(),
+                station_type,
+                vertical_offset_m: bounds.for_station(station_type).vertical_offset_m,
+            })
+        });
         Ok(Self {
+            downlink,
             inputs,
             bounds,
             conventions,

@@ -41,8 +41,7 @@ pub fn free_tcp_port() -> u16 {
 /// A running daemon, killed if a test fails before it stops it.
 pub struct Daemon {
     child: Child,
-    /// The metrics endpoint, `ip:port`.
-    pub metrics: String,
+    metrics: String,
     dir: PathBuf,
     config: PathBuf,
 }

@@ -18,7 +18,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::Context;
-use rumqttc::v5::mqttbytes::v5::Packet;
+use rumqttc::v5::mqttbytes::v5::{Filter, Packet};
 use rumqttc::v5::mqttbytes::QoS;
 use rumqttc::v5::{AsyncClient, Event, EventLoop, MqttOptions, Request};
 use rumqttc::{Outgoing, TlsConfiguration, Transport};
@@ -60,8 +60,14 @@ pub struct MqttUplink {
 
 impl MqttUplink {
     /// Starts the connection and forwarding tasks on `runtime` (connecting in the
-    /// background: an unreachable broker is retried, not an error).
-    pub fn start(config: &MqttOutput, runtime: &tokio::runtime::Handle) -> anyhow::Result<Self> {
+    /// background: an unreachable broker is retried, not an error). With a downlink, every
+    /// message on its topic goes to `on_downlink` (from the connection task: it must not
+    /// wait).
+    pub fn start(
+        config: &MqttOutput,
+        runtime: &tokio::runtime::Handle,
+        on_downlink: DownlinkSink,
+    ) -> anyhow::Result<Self> {
         let broker = BrokerUrl::parse(&config.broker).map_err(anyhow::Error::msg)?;
         let mut options = MqttOptions::new(&config.client_id, &broker.host, broker.port);
         options
@@ -75,14 +81,26 @@ impl MqttUplink {
             1 => QoS::AtLeastOnce,
             _ => QoS::ExactlyOnce,
         };
+        // Before the connection task can set it.
+        metrics::mqtt_connected(false);
         let (client, eventloop) = AsyncClient::new(options, CLIENT_CHANNEL);
         let outbox = Arc::new(Outbox::new(config.buffer_messages as usize));
         let (connected_tx, connected) = watch::channel(false);
+        let downlink = config.downlink.as_ref().map(|d| Downlink {
+            filter: Filter {
+                // Not this gateway's own publications (MQTT v5 "no local").
+                nolocal: true,
+                ..Filter::new(d.topic.clone(), QoS::AtLeastOnce)
+            },
+            client: client.clone(),
+            sink: on_downlink,
+        });
         let connection = runtime.spawn(drive(
             eventloop,
             outbox.clone(),
             connected_tx,
             broker.to_string(),
+            downlink,
         ));
         let (closing, closing_rx) = watch::channel(false);
         let forwarding = runtime.spawn(forward(
@@ -92,7 +110,6 @@ impl MqttUplink {
             closing_rx,
             qos,
         ));
-        metrics::mqtt_connected(false);
         Ok(Self {
             outbox,
             client_id: config.client_id.clone(),
@@ -187,13 +204,25 @@ fn tls(config: &MqttOutput) -> anyhow::Result<TlsConfiguration> {
     })
 }
 
-/// Polls the event loop for ever: tracks the connection state, counts what is written, and
-/// after a failure requeues rumqttc's unfinished publications and waits before retrying.
+/// Where downlink messages go: called with each payload, from the connection task.
+pub type DownlinkSink = Box<dyn Fn(Vec<u8>) + Send + Sync>;
+
+/// The downlink's subscription and the sink its messages go to.
+struct Downlink {
+    filter: Filter,
+    client: AsyncClient,
+    sink: DownlinkSink,
+}
+
+/// Polls the event loop for ever: tracks the connection state, counts what is written,
+/// subscribes the downlink at every connection and hands its messages on; after a failure
+/// requeues rumqttc's unfinished publications and waits before retrying.
 async fn drive(
     mut eventloop: EventLoop,
     outbox: Arc<Outbox>,
     connected: watch::Sender<bool>,
     broker: String,
+    downlink: Option<Downlink>,
 ) {
     let mut backoff = MIN_BACKOFF;
     let mut disconnecting = false;
@@ -211,6 +240,18 @@ async fn drive(
                 connected.send_replace(true);
                 metrics::mqtt_connected(true);
                 backoff = MIN_BACKOFF;
+                if let Some(downlink) = &downlink {
+                    // A clean session every time: subscribe again.
+                    let filter = [downlink.filter.clone()];
+                    if let Err(e) = downlink.client.try_subscribe_many(filter) {
+                        warn!(error = %e, topic = downlink.filter.path.as_str(), "MQTT downlink not subscribed");
+                    }
+                }
+            }
+            Ok(Event::Incoming(Packet::Publish(publish))) => {
+                if let Some(downlink) = &downlink {
+                    (downlink.sink)(publish.payload.to_vec());
+                }
             }
             Ok(Event::Outgoing(Outgoing::Publish(_))) => metrics::mqtt_sent(),
             Ok(Event::Outgoing(Outgoing::Disconnect)) => disconnecting = true,

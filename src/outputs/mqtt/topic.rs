@@ -56,6 +56,22 @@ pub fn prefix_problem(prefix: &str) -> Option<String> {
     }
 }
 
+/// Why `filter` is not a valid MQTT topic filter, if it is not.
+pub fn filter_problem(filter: &str) -> Option<String> {
+    let levels: Vec<&str> = filter.split('/').collect();
+    for (i, level) in levels.iter().enumerate() {
+        let wildcard_inside = level.len() > 1 && level.contains(['+', '#']);
+        if wildcard_inside || (*level == "#" && i + 1 != levels.len()) {
+            return Some(format!(
+                "`{filter}`: a wildcard must be a whole level, `#` the last one"
+            ));
+        }
+    }
+    filter
+        .is_empty()
+        .then(|| "an empty topic filter".to_owned())
+}
+
 /// Why `client_id` cannot be a client id and topic level, if it cannot.
 pub fn client_id_problem(client_id: &str) -> Option<String> {
     let valid = |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.');
@@ -111,6 +127,10 @@ mod tests {
         assert_eq!(prefix_problem("fleet/a"), None);
         assert!(prefix_problem("fleet//a").unwrap().contains("empty"));
         assert!(prefix_problem("fleet/#").unwrap().contains("wildcard"));
+        assert_eq!(filter_problem("v2xgw/inQueue/v2x/fused/+/1/2/#"), None);
+        assert!(filter_problem("a/b#").is_some());
+        assert!(filter_problem("a/#/b").is_some());
+        assert!(filter_problem("").is_some());
         assert_eq!(client_id_problem("truck-7.a_b"), None);
         assert!(client_id_problem("a/b").unwrap().contains("character"));
         assert!(client_id_problem("").unwrap().contains("long"));

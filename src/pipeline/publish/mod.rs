@@ -16,6 +16,7 @@ use v2xgw_frames::EgoPose;
 
 use super::classes::class_of_station;
 use super::senders::{Evidence, Senders, SuspectPolicy};
+use super::settings::DownlinkSettings;
 use super::tracks::{station_key, TrackEntry, TrackTable, STATION_ITSELF};
 use consensus::{box_hull, consensus, without, Consensus};
 pub use ego::EgoPrediction;
@@ -39,6 +40,8 @@ pub struct StepContext<'a> {
     pub per_source_sets: bool,
     /// The senders: who is suspect, and what to do with them.
     pub senders: &'a Senders,
+    /// The MQTT downlink's sources, if any.
+    pub downlink: Option<&'a DownlinkSettings>,
 }
 
 /// One publication step's result.
@@ -639,6 +642,7 @@ fn source_record(
         pending_readings: candidates.map(|c| c.pending()).unwrap_or_default(),
         station_type: class_of_station(e.sender_type),
         local: station_id == context.ego_station_id,
+        remote: context.downlink.is_some_and(|d| d.is_remote(station_id)),
         suspect,
         fused,
         age_ms: context.now_ms - e.updated_ms,

@@ -42,6 +42,8 @@ pub struct SourceRecord {
     pub station_type: String,
     /// Whether the source is the ego's own perception.
     pub local: bool,
+    /// Whether the source is another gateway's road user from the MQTT downlink.
+    pub remote: bool,
     /// Whether its sender is suspect (its sets contradict its own tracks or other sources).
     pub suspect: bool,
     /// The readings its set is measured under, per CPM v1 field (empty for a CAM or CPM v2
