@@ -13,6 +13,7 @@ use std::sync::mpsc::Receiver;
 use serde_json::Value;
 use v2xgw_frames::geodesy::{Geodetic, LocalTangentFrame};
 
+use base64::Engine;
 use common::broker::{Broker, Received, Subscriber};
 use common::daemon::{
     assert_matches_replay, datagrams, free_udp_port, listen, planner_objects, planner_socket,
@@ -20,6 +21,8 @@ use common::daemon::{
 };
 use common::repo;
 use v2xgw_codec::link::{parse_datagram, Framing};
+use v2xgw_codec::view::{view, GenerationTime};
+use v2xgw_codec::{decode_with_port, ItsMessage};
 
 const CLIENT_ID: &str = "truck-1001";
 const PREFIX: &str = "fleet/test";
@@ -231,16 +234,96 @@ fn paced(steps: Vec<Vec<(u16, Vec<u8>)>>, period_ms: u64) -> std::thread::JoinHa
     })
 }
 
+/// Every CAM of `datagrams` arrived once, in order, as its-client's CAM schema says (checked
+/// against that schema when `../shared` has it), its payload the CAM's own bytes, on the
+/// topic of its sender and of the quadkey of its reference position, stamped with its
+/// generation time.
+fn check_relayed_cams(cams: &Subscriber, datagrams: &[Vec<u8>]) {
+    let sent: Vec<(Vec<u8>, ItsMessage)> = datagrams
+        .iter()
+        .filter_map(|d| {
+            let parsed = parse_datagram(Framing::C2p, d).expect("a capture datagram");
+            let pdu = parsed.pdu?.to_vec();
+            match decode_with_port(&pdu, parsed.btp_port()) {
+                Ok(message @ ItsMessage::Cam(_)) => Some((pdu, message)),
+                _ => None,
+            }
+        })
+        .collect();
+    let received = cams.wait_for(sent.len());
+    assert_eq!(received.len(), sent.len(), "one message per CAM");
+    let schema =
+        std::fs::read_to_string(repo("../shared/its-client-schemas/cam_schema_2-4-0.json"))
+            .ok()
+            .map(|text| {
+                let schema: Value = serde_json::from_str(&text).expect("its-client CAM schema");
+                jsonschema::validator_for(&schema).expect("a valid JSON Schema")
+            });
+    if schema.is_none() {
+        println!("its-client CAM schema check skipped: ../shared is absent");
+    }
+    for ((topic, payload), (pdu, message)) in received.iter().zip(&sent) {
+        let envelope: Value = serde_json::from_slice(payload).expect("JSON");
+        if let Some(schema) = &schema {
+            let errors: Vec<String> = schema
+                .iter_errors(&envelope)
+                .map(|e| e.to_string())
+                .collect();
+            assert!(errors.is_empty(), "{topic}: {errors:?}");
+        }
+        let bytes = base64::engine::general_purpose::STANDARD
+            .decode(envelope["message"]["payload"].as_str().expect("payload"))
+            .expect("base64");
+        assert_eq!(&bytes, pdu, "the CAM's own bytes");
+        let message_view = view(message);
+        let station = message_view.station_id;
+        let uuid = format!("{CLIENT_ID}_{station}");
+        assert_eq!(envelope["source_uuid"], uuid.as_str());
+        let GenerationTime::DeltaMs(delta) = message_view.time else {
+            panic!("a CAM has a generationDeltaTime");
+        };
+        let its_ms = envelope["timestamp"].as_i64().unwrap() - UNIX_MS_AT_ITS_ZERO_SINCE_2017;
+        assert_eq!(
+            its_ms.rem_euclid(65_536),
+            i64::from(delta),
+            "generation time"
+        );
+        let position = &message_view.reference_position;
+        let digits: Vec<u8> = topic
+            .strip_prefix(&format!("{PREFIX}/inQueue/v2x/cam/{uuid}/"))
+            .unwrap_or_else(|| panic!("{topic}"))
+            .split('/')
+            .map(|level| level.parse().expect("a quadkey digit"))
+            .collect();
+        let (west, south, east, north) = tile_bounds_deg(&digits);
+        let (lat, lon) = (
+            position.latitude_deg.unwrap(),
+            position.longitude_deg.unwrap(),
+        );
+        assert!(
+            (west..east).contains(&lon) && (south..north).contains(&lat),
+            "{topic}"
+        );
+    }
+    println!("{} CAMs relayed in its-client's envelope", received.len());
+}
+
 #[test]
 fn fused_objects_arrive_on_their_quadkey_topics_as_documented_one_per_planner_datagram() {
     let Some(broker) = Broker::start("topics") else {
         return;
     };
     let subscriber = subscribe(&broker);
-    let (daemon, port, received) = gateway("mqtt-topics", &broker.url(), "");
+    let cams = Subscriber::start(&broker, &format!("{PREFIX}/inQueue/v2x/cam/#"));
+    let (daemon, port, received) = gateway(
+        "mqtt-topics",
+        &broker.url(),
+        "publish = [\"fused\", \"cam\"]",
+    );
     let datagrams = datagrams();
     feed(&daemon, port, &datagrams, datagrams.len());
     daemon.stop();
+    check_relayed_cams(&cams, &datagrams);
     let planned = planner_objects(&received);
     let messages = subscriber.wait_for(planned.len());
     let validator = envelope_validator();

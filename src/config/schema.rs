@@ -209,6 +209,10 @@ pub struct MqttOutput {
     /// Level of the quadkey topic levels (1..=24): tiles of about 40000 km / 2^level.
     #[serde(default = "default_quadkey_level")]
     pub quadkey_level: u8,
+    /// What is published: `fused` (the fused road users) and `cam` (every CAM received, in
+    /// its-client's envelope).
+    #[serde(default = "default_mqtt_publish")]
+    pub publish: Vec<String>,
     /// TLS files (PEM), with an `mqtts://` broker only.
     pub tls: Option<MqttTls>,
     /// Fused road users of other gateways, read from the same broker.
@@ -232,6 +236,10 @@ pub struct MqttDownlink {
 
 fn default_downlink_station_type() -> String {
     "unknown".to_owned()
+}
+
+fn default_mqtt_publish() -> Vec<String> {
+    vec!["fused".to_owned()]
 }
 
 fn default_topic_prefix() -> String {

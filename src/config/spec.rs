@@ -14,6 +14,9 @@ use v2xgw_frames::{
 use super::locate::{KeyPath, PathSegment};
 use crate::pipeline::senders::SuspectPolicy;
 
+/// What `[outputs.mqtt] publish` may list.
+pub const MQTT_PUBLISH: [&str; 2] = ["fused", "cam"];
+
 /// What a key's value must be.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Kind {
@@ -664,7 +667,7 @@ pub const KEYS: &[KeySpec] = &[
         "outputs.mqtt",
         Kind::Table(
             "an [outputs.mqtt] table with broker, client_id and optionally topic_prefix, qos, \
-             keep_alive_s, buffer_messages, quadkey_level, tls and downlink",
+             keep_alive_s, buffer_messages, quadkey_level, publish, tls and downlink",
         ),
         "the fused road users to an MQTT broker",
     ),
@@ -705,6 +708,16 @@ pub const KEYS: &[KeySpec] = &[
         "outputs.mqtt.quadkey_level",
         Kind::Integer { min: 1, max: 24 },
         "level of the quadkey of a road user's position in its topic",
+    ),
+    key(
+        "outputs.mqtt.publish",
+        Kind::TextList("an array of \"fused\" and \"cam\", e.g. [\"fused\", \"cam\"]"),
+        "what the uplink publishes: the fused road users, every CAM received",
+    ),
+    key(
+        "outputs.mqtt.publish[]",
+        Kind::Choice(&MQTT_PUBLISH),
+        "one kind of message the uplink publishes",
     ),
     key(
         "outputs.mqtt.tls",

@@ -70,6 +70,7 @@ fn every_key() -> String {
         ("# keep_alive_s = ", "keep_alive_s = "),
         ("# buffer_messages = ", "buffer_messages = "),
         ("# quadkey_level = ", "quadkey_level = "),
+        ("# publish = ", "publish = "),
         ("# [outputs.mqtt.tls]", "[outputs.mqtt.tls]"),
         ("# ca_file = ", "ca_file = "),
         ("# certificate_file = ", "certificate_file = "),

@@ -523,6 +523,19 @@ fn mqtt_output(c: &mut Checker, path: &KeyPath, mqtt: &MqttOutput) {
     c.integer(path.key("keep_alive_s"), mqtt.keep_alive_s);
     c.integer(path.key("buffer_messages"), mqtt.buffer_messages);
     c.integer(path.key("quadkey_level"), u64::from(mqtt.quadkey_level));
+    for (index, what) in mqtt.publish.iter().enumerate() {
+        if !spec::MQTT_PUBLISH.contains(&what.as_str()) {
+            let more = if matches!(what.as_str(), "cpm" | "denm") {
+                " (its-client's CPM and DENM JSON is not written yet)"
+            } else {
+                ""
+            };
+            c.against_spec(
+                path.key("publish").index(index),
+                format!("`{what}` cannot be published{more}"),
+            );
+        }
+    }
     if let Some(downlink) = &mqtt.downlink {
         mqtt_downlink(c, &path.key("downlink"), downlink, &mqtt.client_id);
     }

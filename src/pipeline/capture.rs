@@ -21,6 +21,7 @@ impl Pipeline {
                 return Some(Ingested {
                     outcome: super::accounting::Outcome::Rejected(rejection),
                     publications: Vec::new(),
+                    relayed: None,
                 });
             }
         };

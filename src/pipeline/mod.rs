@@ -81,6 +81,21 @@ pub struct Ingested {
     pub outcome: Outcome,
     /// Publications that fell due at its receive time (before it was applied).
     pub publications: Vec<Publication>,
+    /// The message itself, when it is a CAM in time and relaying CAMs is configured.
+    pub relayed: Option<RelayedCam>,
+}
+
+/// A received CAM as the MQTT uplink relays it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RelayedCam {
+    /// The sender.
+    pub station_id: u32,
+    /// Its generation time, TimestampIts ms (resolved against the receive clock).
+    pub generated_its_ms: f64,
+    /// The reference position, if available.
+    pub position_deg: Option<(f64, f64)>,
+    /// The UPER bytes of the CAM (the facilities PDU).
+    pub pdu: Vec<u8>,
 }
 
 /// Fused objects published at one step.
@@ -296,7 +311,8 @@ impl Pipeline {
     /// publications that fell due before it (see [`Arrival`] for its clock).
     pub fn ingest(&mut self, arrival: &Arrival<'_>) -> Ingested {
         let mut publications = Vec::new();
-        let outcome = self.process(arrival, &mut publications);
+        let mut relayed = None;
+        let outcome = self.process(arrival, &mut publications, &mut relayed);
         if !matches!(outcome, Outcome::Decoded(_)) {
             debug!(
                 input = arrival.input.map(|i| self.settings.inputs[i].name.as_str()),
@@ -313,6 +329,7 @@ impl Pipeline {
         Ingested {
             outcome,
             publications,
+            relayed,
         }
     }
 
@@ -339,7 +356,12 @@ impl Pipeline {
         }
     }
 
-    fn process(&mut self, arrival: &Arrival<'_>, publications: &mut Vec<Publication>) -> Outcome {
+    fn process(
+        &mut self,
+        arrival: &Arrival<'_>,
+        publications: &mut Vec<Publication>,
+        relayed: &mut Option<RelayedCam>,
+    ) -> Outcome {
         if let (Some(i), Some(source)) = (arrival.input, arrival.source) {
             if let Some(allow) = &self.settings.inputs[i].allow {
                 if !allow.contains(&source.ip()) {
@@ -390,6 +412,15 @@ impl Pipeline {
         }
         if now_ms - generated_ms > self.settings.stale_after_ms {
             return Outcome::Dropped(DropReason::Stale);
+        }
+        if self.settings.relay_cams && matches!(message, ItsMessage::Cam(_)) {
+            let position = &view.reference_position;
+            *relayed = Some(RelayedCam {
+                station_id: view.station_id,
+                generated_its_ms: generated_ms,
+                position_deg: position.latitude_deg.zip(position.longitude_deg),
+                pdu: pdu.to_vec(),
+            });
         }
         match message {
             ItsMessage::Denm(_) => Outcome::Decoded(kind),

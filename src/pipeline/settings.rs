@@ -66,6 +66,8 @@ pub struct Settings {
     pub origin: Option<(f64, f64, f64)>,
     /// The MQTT downlink's sources, if one is configured.
     pub downlink: Option<DownlinkSettings>,
+    /// Whether received CAMs are handed on for the MQTT uplink to relay.
+    pub relay_cams: bool,
 }
 
 /// Who the MQTT downlink accepts and how their road users are listed.
@@ -190,8 +192,14 @@ impl Settings {
                 vertical_offset_m: bounds.for_station(station_type).vertical_offset_m,
             })
         });
+        let relay_cams = config
+            .outputs
+            .mqtt
+            .as_ref()
+            .is_some_and(|mqtt| mqtt.publish.iter().any(|p| p == "cam"));
         Ok(Self {
             downlink,
+            relay_cams,
             inputs,
             bounds,
             conventions,

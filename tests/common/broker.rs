@@ -275,7 +275,10 @@ pub struct Subscriber {
 impl Subscriber {
     /// Subscribes to `filter` on `broker` and returns once the broker acknowledged it.
     pub fn start(broker: &Broker, filter: &str) -> Subscriber {
-        let id = format!("test-subscriber-{}-{}", std::process::id(), broker.port);
+        // One client id per subscriber: a second client with the same id would take over.
+        static SUBSCRIBERS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let n = SUBSCRIBERS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let id = format!("test-subscriber-{}-{}-{n}", std::process::id(), broker.port);
         let mut options = MqttOptions::new(id, "127.0.0.1", broker.port);
         options
             .set_clean_session(false)

@@ -1,5 +1,7 @@
 //! The MQTT uplink (rumqttc, MQTT v5): every fused road user as JSON
-//! ([`message::FusedEnvelope`]) under its-client's topic layout ([`topic`]).
+//! ([`message::FusedEnvelope`]) and, if configured, every CAM received
+//! ([`message::CamEnvelope`]), under its-client's topic layout ([`topic`]); and the downlink,
+//! other gateways' road users handed to the pipeline.
 //!
 //! The pipeline thread only pushes into a bounded [`outbox::Outbox`] and never waits on the
 //! network. Two tasks on the daemon's runtime do the rest: the connection task polls
@@ -30,8 +32,9 @@ use v2xgw_frames::geodesy::LocalTangentFrame;
 use crate::config::MqttOutput;
 use crate::daemon::metrics;
 use crate::pipeline::publish::FusedObject;
+use crate::pipeline::RelayedCam;
 use broker::BrokerUrl;
-use message::{FusedEnvelope, FUSED_MESSAGE_TYPE};
+use message::{CamEnvelope, FusedEnvelope, CAM_MESSAGE_TYPE, FUSED_MESSAGE_TYPE};
 use outbox::{Message, Outbox};
 
 /// First wait before reconnecting; doubled after each failure up to [`MAX_BACKOFF`].
@@ -125,19 +128,38 @@ impl MqttUplink {
     /// Queues `object` (its sets in `frame`) for the broker; never waits.
     pub fn publish_fused(&self, object: &FusedObject, frame: &LocalTangentFrame) {
         let envelope = FusedEnvelope::new(object, &self.client_id, frame);
-        let quadkey = topic::quadkey(
-            envelope.position.lat_deg,
-            envelope.position.lon_deg,
-            self.quadkey_level,
+        let position = (envelope.position.lat_deg, envelope.position.lon_deg);
+        let json = envelope.to_json();
+        self.queue(FUSED_MESSAGE_TYPE, &self.client_id, Some(position), json);
+    }
+
+    /// Queues a received CAM for the broker; never waits. Without a reference position
+    /// its topic has no quadkey levels.
+    pub fn publish_cam(&self, cam: &RelayedCam) {
+        let envelope = CamEnvelope::new(cam, &self.client_id);
+        let json = envelope.to_json();
+        self.queue(
+            CAM_MESSAGE_TYPE,
+            &envelope.source_uuid,
+            cam.position_deg,
+            json,
         );
+    }
+
+    /// Queues `json` on the topic of `message_type` from `source_uuid` at `position_deg`.
+    fn queue(
+        &self,
+        message_type: &str,
+        source_uuid: &str,
+        position_deg: Option<(f64, f64)>,
+        json: String,
+    ) {
+        let quadkey = position_deg
+            .map(|(lat, lon)| topic::quadkey(lat, lon, self.quadkey_level))
+            .unwrap_or_default();
         let message = Message {
-            topic: topic::uplink_topic(
-                &self.topic_prefix,
-                FUSED_MESSAGE_TYPE,
-                &self.client_id,
-                &quadkey,
-            ),
-            payload: envelope.to_json().into_bytes(),
+            topic: topic::uplink_topic(&self.topic_prefix, message_type, source_uuid, &quadkey),
+            payload: json.into_bytes(),
         };
         let (dropped, buffered) = self.outbox.push(message);
         metrics::mqtt_buffered(buffered);
