@@ -93,7 +93,7 @@ impl Outputs {
                 }
             }
             if let (Some(mqtt), Some(frame)) = (&self.mqtt, frame) {
-                mqtt.publish_fused(object, frame);
+                mqtt.publish_fused(object, &json, frame);
             }
         }
         metrics::published(publication.objects.len());

@@ -6,6 +6,7 @@
 
 use base64::Engine;
 use serde::Serialize;
+use serde_json::value::RawValue;
 use v2xgw_frames::geodesy::{Geodetic, LocalTangentFrame};
 
 use crate::pipeline::clock::unix_ms_from_its_ms;
@@ -33,13 +34,20 @@ pub struct FusedEnvelope<'a> {
     pub origin: Geodetic,
     /// The centre of the occupancy set, on the origin's tangent plane.
     pub position: Geodetic,
-    /// The fused road user, as in NDJSON (`docs/fused-object.schema.json`).
-    pub message: &'a FusedObject,
+    /// The fused road user, the very text of its NDJSON line
+    /// (`docs/fused-object.schema.json`).
+    pub message: &'a RawValue,
 }
 
 impl<'a> FusedEnvelope<'a> {
-    /// The envelope of `object` from `source_uuid`, whose sets are in `frame`.
-    pub fn new(object: &'a FusedObject, source_uuid: &'a str, frame: &LocalTangentFrame) -> Self {
+    /// The envelope of `object`, whose JSON is `json`, from `source_uuid`, its sets in
+    /// `frame`.
+    pub fn new(
+        object: &FusedObject,
+        json: &'a RawValue,
+        source_uuid: &'a str,
+        frame: &LocalTangentFrame,
+    ) -> Self {
         let centre = &object.occupancy_enu.centre;
         let east_north_up = nalgebra::Vector3::new(
             centre.first().copied().unwrap_or_default(),
@@ -53,7 +61,7 @@ impl<'a> FusedEnvelope<'a> {
             version: FUSED_VERSION,
             origin: frame.origin(),
             position: frame.geodetic_from_enu(&east_north_up),
-            message: object,
+            message: json,
         }
     }
 

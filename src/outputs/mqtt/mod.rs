@@ -24,6 +24,7 @@ use rumqttc::v5::mqttbytes::v5::{Filter, Packet};
 use rumqttc::v5::mqttbytes::QoS;
 use rumqttc::v5::{AsyncClient, Event, EventLoop, MqttOptions, Request};
 use rumqttc::{Outgoing, TlsConfiguration, Transport};
+use serde_json::value::RawValue;
 use tokio::sync::watch;
 use tokio::task::JoinHandle;
 use tracing::{info, warn};
@@ -125,9 +126,13 @@ impl MqttUplink {
         })
     }
 
-    /// Queues `object` (its sets in `frame`) for the broker; never waits.
-    pub fn publish_fused(&self, object: &FusedObject, frame: &LocalTangentFrame) {
-        let envelope = FusedEnvelope::new(object, &self.client_id, frame);
+    /// Queues `object`, whose NDJSON text is `json`, (its sets in `frame`) for the broker;
+    /// never waits.
+    pub fn publish_fused(&self, object: &FusedObject, json: &str, frame: &LocalTangentFrame) {
+        let Ok(json) = RawValue::from_string(json.to_owned()) else {
+            return; // serde_json wrote it: it is JSON
+        };
+        let envelope = FusedEnvelope::new(object, &json, &self.client_id, frame);
         let position = (envelope.position.lat_deg, envelope.position.lon_deg);
         let json = envelope.to_json();
         self.queue(FUSED_MESSAGE_TYPE, &self.client_id, Some(position), json);
