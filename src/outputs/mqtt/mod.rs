@@ -45,7 +45,7 @@ const MAX_BACKOFF: Duration = Duration::from_secs(10);
 /// Requests rumqttc queues between the forwarding task and its event loop.
 const CLIENT_CHANNEL: usize = 16;
 /// Largest packet accepted from the broker, bytes (rumqttc's default is 10 KiB; a fused
-/// object with per-source sets is larger).
+/// object is about 12 KB, several times that with per-source sets).
 const MAX_INCOMING_PACKET_BYTES: u32 = 1 << 20;
 /// How long a clean shutdown waits for the outbox to drain to a connected broker.
 const DRAIN_TIMEOUT: Duration = Duration::from_secs(2);
