@@ -116,17 +116,31 @@ fn sighup_applies_a_valid_config_and_keeps_the_old_one_when_the_new_is_invalid()
     );
     assert_eq!(status["decoded_by_type"]["cam"], 30, "{status}");
 
-    // A valid one applies: with a 1 ms staleness limit the messages captured 2 ms or more
-    // after generation (all but the EV's own CAM) are dropped as stale.
-    daemon.reload(|t| {
+    // A valid file that also changes [outputs] is refused as a whole: the outputs are open
+    // sockets, files and broker connections, reopened only by a restart.
+    let tightened = |t: String| {
         t.replace("stale_after_msec", "stale_after_ms")
             .replace("stale_after_ms = 500", "stale_after_ms = 1")
-    });
+    };
+    daemon.reload(|t| tightened(t).replace("\n[metrics]", "per_source_sets = true\n[metrics]"));
     std::thread::sleep(Duration::from_millis(500));
     send(70..140);
     let status = daemon.wait_for(received(140), "the next 10 steps");
+    assert_eq!(
+        status["dropped_by_reason"]["stale"],
+        Value::Null,
+        "{status}"
+    );
+    assert_eq!(status["decoded_by_type"]["cam"], 60, "{status}");
+
+    // A valid one applies: with a 1 ms staleness limit the messages captured 2 ms or more
+    // after generation (all but the EV's own CAM) are dropped as stale.
+    daemon.reload(|t| t.replace("per_source_sets = true\n[metrics]", "\n[metrics]"));
+    std::thread::sleep(Duration::from_millis(500));
+    send(140..210);
+    let status = daemon.wait_for(received(210), "the last 10 steps");
     assert_eq!(status["dropped_by_reason"]["stale"], 50, "{status}");
-    assert_eq!(status["decoded_by_type"]["cam"], 40, "{status}");
+    assert_eq!(status["decoded_by_type"]["cam"], 70, "{status}");
     daemon.stop();
 }
 

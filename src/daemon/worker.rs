@@ -44,6 +44,8 @@ pub enum Event {
 
 /// The publishers.
 pub struct Outputs {
+    /// What they were opened from: a reload may not change it.
+    configured: crate::config::Outputs,
     ndjson: NdjsonSink,
     planner: Option<PlannerSender>,
     mqtt: Option<MqttUplink>,
@@ -73,6 +75,7 @@ impl Outputs {
             .transpose()
             .context("outputs.mqtt")?;
         Ok(Self {
+            configured: config.outputs.clone(),
             ndjson,
             planner,
             mqtt,
@@ -168,6 +171,9 @@ pub fn run(
             Event::Downlink(payload) => {
                 metrics::downlink(pipeline.ingest_remote(&payload));
                 metrics::tracks(pipeline.track_count());
+            }
+            Event::Reload(config) if config.outputs != outputs.configured => {
+                warn!("new configuration refused: [outputs] changed; restart the daemon to reopen them; the old one stays");
             }
             Event::Reload(config) => match pipeline.reconfigure(&config) {
                 Ok(()) => info!("configuration reloaded"),
