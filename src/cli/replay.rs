@@ -138,7 +138,7 @@ fn write(
     summary.publications += 1;
     for object in &publication.objects {
         summary.objects += 1;
-        sink.write_line(&object_json(object))?;
+        sink.write_line(object_json(object).get())?;
     }
     Ok(())
 }

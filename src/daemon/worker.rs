@@ -86,11 +86,11 @@ impl Outputs {
     fn publish(&mut self, publication: &Publication, frame: Option<&LocalTangentFrame>) {
         for object in &publication.objects {
             let json = object_json(object);
-            if let Err(e) = self.ndjson.write_line(&json) {
+            if let Err(e) = self.ndjson.write_line(json.get()) {
                 warn!(error = %e, "NDJSON output failed");
             }
             if let Some(planner) = &self.planner {
-                if let Err(e) = planner.send(&json) {
+                if let Err(e) = planner.send(json.get()) {
                     metrics::planner_error();
                     warn!(error = %e, target = %planner.target(), "planner datagram not sent");
                 }

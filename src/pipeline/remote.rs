@@ -454,11 +454,10 @@ mod tests {
         }
         let object = last.expect("a publication").objects.remove(0);
         let frame = *pipeline.frame().unwrap();
-        let text = crate::outputs::object_json(&object);
-        let raw = serde_json::value::RawValue::from_string(text).unwrap();
-        let json =
-            crate::outputs::mqtt::message::FusedEnvelope::new(&object, &raw, "gateway-a", &frame)
-                .to_json();
+        let raw = crate::outputs::object_json(&object);
+        let envelope =
+            crate::outputs::mqtt::message::FusedEnvelope::new(&object, &raw, "gateway-a", &frame);
+        let json = crate::outputs::json_text(&envelope);
         (pipeline, serde_json::from_str(&json).unwrap())
     }
 

@@ -64,12 +64,6 @@ impl<'a> FusedEnvelope<'a> {
             message: json,
         }
     }
-
-    /// The JSON text.
-    pub fn to_json(&self) -> String {
-        // Plain structs of numbers and strings: serialising cannot fail.
-        serde_json::to_string(self).unwrap_or_default()
-    }
 }
 
 /// `message_type` and the topic's type level of relayed CAMs.
@@ -123,10 +117,5 @@ impl CamEnvelope {
                 payload: base64::engine::general_purpose::STANDARD.encode(&cam.pdu),
             },
         }
-    }
-
-    /// The JSON text.
-    pub fn to_json(&self) -> String {
-        serde_json::to_string(self).unwrap_or_default()
     }
 }

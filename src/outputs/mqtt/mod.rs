@@ -32,6 +32,7 @@ use v2xgw_frames::geodesy::LocalTangentFrame;
 
 use crate::config::MqttOutput;
 use crate::daemon::metrics;
+use crate::outputs::json_text;
 use crate::pipeline::publish::FusedObject;
 use crate::pipeline::RelayedCam;
 use broker::BrokerUrl;
@@ -126,15 +127,12 @@ impl MqttUplink {
         })
     }
 
-    /// Queues `object`, whose NDJSON text is `json`, (its sets in `frame`) for the broker;
-    /// never waits.
-    pub fn publish_fused(&self, object: &FusedObject, json: &str, frame: &LocalTangentFrame) {
-        let Ok(json) = RawValue::from_string(json.to_owned()) else {
-            return; // serde_json wrote it: it is JSON
-        };
-        let envelope = FusedEnvelope::new(object, &json, &self.client_id, frame);
+    /// Queues `object`, whose JSON is `json` ([`crate::outputs::object_json`]), its sets in
+    /// `frame`, for the broker; never waits.
+    pub fn publish_fused(&self, object: &FusedObject, json: &RawValue, frame: &LocalTangentFrame) {
+        let envelope = FusedEnvelope::new(object, json, &self.client_id, frame);
         let position = (envelope.position.lat_deg, envelope.position.lon_deg);
-        let json = envelope.to_json();
+        let json = json_text(&envelope);
         self.queue(FUSED_MESSAGE_TYPE, &self.client_id, Some(position), json);
     }
 
@@ -142,7 +140,7 @@ impl MqttUplink {
     /// its topic has no quadkey levels.
     pub fn publish_cam(&self, cam: &RelayedCam) {
         let envelope = CamEnvelope::new(cam, &self.client_id);
-        let json = envelope.to_json();
+        let json = json_text(&envelope);
         self.queue(
             CAM_MESSAGE_TYPE,
             &envelope.source_uuid,
@@ -167,10 +165,7 @@ impl MqttUplink {
             payload: json.into_bytes(),
         };
         let (dropped, buffered) = self.outbox.push(message);
-        metrics::mqtt_buffered(buffered);
-        if dropped > 0 {
-            metrics::mqtt_overflow(dropped);
-        }
+        buffer_metrics(dropped, buffered);
     }
 
     /// Hands what the outbox holds to a connected broker, disconnects, and stops both tasks,
@@ -309,11 +304,7 @@ async fn drive(
                         _ => None,
                     })
                     .collect();
-                let dropped = outbox.requeue(unsent);
-                if dropped > 0 {
-                    metrics::mqtt_overflow(dropped);
-                }
-                metrics::mqtt_buffered(outbox.len());
+                requeue(&outbox, unsent);
                 tokio::time::sleep(backoff).await;
                 backoff = (backoff * 2).min(MAX_BACKOFF);
             }
@@ -337,27 +328,27 @@ async fn forward(
             message = next_while_connected(&outbox, &mut connected) => message,
         };
         metrics::mqtt_buffered(outbox.len());
-        if client
-            .publish(message.topic, qos, false, message.payload)
-            .await
-            .is_err()
-        {
-            return; // the event loop is gone
+        if !hand_over(&client, message, qos).await {
+            return;
         }
     }
     if *connected.borrow() {
         while let Some(message) = outbox.try_pop() {
-            if client
-                .publish(message.topic, qos, false, message.payload)
-                .await
-                .is_err()
-            {
+            if !hand_over(&client, message, qos).await {
                 return;
             }
         }
         // Queued behind the publications: rumqttc writes them first.
         let _ = client.disconnect().await;
     }
+}
+
+/// Hands `message` to rumqttc; false once its event loop is gone.
+async fn hand_over(client: &AsyncClient, message: Message, qos: QoS) -> bool {
+    client
+        .publish(message.topic, qos, false, message.payload)
+        .await
+        .is_ok()
 }
 
 /// The oldest message once the broker is connected. Cancelled (by closing) only where it
@@ -373,9 +364,20 @@ async fn next_while_connected(outbox: &Outbox, connected: &mut watch::Receiver<b
             return message;
         }
         // The broker went away while this task waited for a message.
-        let dropped = outbox.requeue(vec![message]);
-        if dropped > 0 {
-            metrics::mqtt_overflow(dropped);
-        }
+        requeue(outbox, vec![message]);
+    }
+}
+
+/// Puts `unsent` back at the outbox's front ([`Outbox::requeue`]) and records the result.
+fn requeue(outbox: &Outbox, unsent: Vec<Message>) {
+    let dropped = outbox.requeue(unsent);
+    buffer_metrics(dropped, outbox.len());
+}
+
+/// Records the outbox's length and the messages it just dropped.
+fn buffer_metrics(dropped: usize, buffered: usize) {
+    metrics::mqtt_buffered(buffered);
+    if dropped > 0 {
+        metrics::mqtt_overflow(dropped);
     }
 }
