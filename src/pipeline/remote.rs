@@ -175,15 +175,10 @@ impl FrameMap {
     }
 }
 
-/// A position strip `|n . (p - c)| <= r` for the unit normal `n`, from the moved set's centre
-/// and generators.
-fn position_strip(
-    n: Vector2<f64>,
-    centre: &Vector2<f64>,
-    generators: &[Vector2<f64>],
-) -> (f64, f64) {
-    let r: f64 = generators.iter().map(|g| n.dot(g).abs()).sum();
-    (n.dot(centre), r + ROUNDING_MARGIN)
+/// The bound `r` of the position strip `|n . (p - c)| <= r` along the unit normal `n` that
+/// holds the set of `generators`.
+fn strip_radius(n: &Vector2<f64>, generators: &[Vector2<f64>]) -> f64 {
+    generators.iter().map(|g| n.dot(g).abs()).sum::<f64>() + ROUNDING_MARGIN
 }
 
 /// The observation of `object` (in `from`'s frame) in `to`'s frame.
@@ -197,20 +192,25 @@ fn observation(
     let m2: Matrix2<f64> = map.m.fixed_view::<2, 2>(0, 0).into();
     let set = &object.state_enu;
     let centre = m2 * Vector2::new(set.centre[0], set.centre[1]) + map.b.xy();
-    let mut generators: Vec<Vector2<f64>> = set
+    // The moved generators and the height off the sender's plane, through the tilt between
+    // the planes; a zero one (no tilt between frames of one origin) has no facet.
+    let generators: Vec<Vector2<f64>> = set
         .generators
         .iter()
         .map(|g| m2 * Vector2::new(g[0], g[1]))
+        .chain([map.m.fixed_view::<2, 1>(0, 2) * vertical_offset_m])
         .filter(|g| g.norm() > 0.0)
         .collect();
-    // Height off the sender's plane, through the tilt between the planes.
-    generators.push(map.m.fixed_view::<2, 1>(0, 2) * vertical_offset_m);
     // Candidate directions: the facet normals of the moved set, and the axes.
     let mut normals: Vec<Vector2<f64>> = generators
         .iter()
         .map(|g| Vector2::new(-g.y, g.x).normalize())
         .collect();
     normals.extend([Vector2::x(), Vector2::y()]);
+    let radii: Vec<f64> = normals
+        .iter()
+        .map(|n| strip_radius(n, &generators))
+        .collect();
     let mut best: Option<(f64, usize, usize)> = None;
     for i in 0..normals.len() {
         for j in i + 1..normals.len() {
@@ -218,18 +218,20 @@ fn observation(
             if sin < 1e-3 {
                 continue;
             }
-            let (_, ri) = position_strip(normals[i], &centre, &generators);
-            let (_, rj) = position_strip(normals[j], &centre, &generators);
-            let area = ri * rj / sin;
+            let area = radii[i] * radii[j] / sin;
             if best.is_none_or(|(a, _, _)| area < a) {
                 best = Some((area, i, j));
             }
         }
     }
     let (_, i, j) = best.ok_or_else(|| schema("degenerate state set"))?;
-    let strip = |n: Vector2<f64>| {
-        let (y, r) = position_strip(n, &centre, &generators);
-        Strip::new(DVector::from_column_slice(&[n.x, n.y, 0.0]), y, r)
+    let strip = |k: usize| {
+        let n = normals[k];
+        Strip::new(
+            DVector::from_column_slice(&[n.x, n.y, 0.0]),
+            n.dot(&centre),
+            radii[k],
+        )
     };
     let speed_radius: f64 = set.generators.iter().map(|g| g[2].abs()).sum();
     let speed = Strip::new(
@@ -239,8 +241,8 @@ fn observation(
     );
     let invalid = |e: v2xgw_estimator::EstimatorError| schema(e.to_string());
     let strips = [
-        strip(normals[i]).map_err(invalid)?,
-        strip(normals[j]).map_err(invalid)?,
+        strip(i).map_err(invalid)?,
+        strip(j).map_err(invalid)?,
         speed.map_err(invalid)?,
     ];
     let heading = if object.heading_half_width_deg >= 180.0 {
@@ -519,6 +521,25 @@ mod tests {
             pipeline.ingest_remote(&older).unwrap_err().label(),
             "out_of_order"
         );
+    }
+
+    /// With a vertical offset of 0 the height generator is zero and has no facet: the
+    /// observation still holds the set (here a segment, bounded by its facet and an axis).
+    #[test]
+    fn a_zero_height_bound_adds_no_degenerate_facet() {
+        let from = frame(59.17, 17.63, 30.0);
+        let to = frame(59.171, 17.631, 30.0);
+        let remote = object(vec![vec![2.0, 0.5, 0.1]]);
+        let observed = observation(&remote, &from, &to, 0.0).unwrap();
+        let end = Vector3::new(122.0, -39.5, 0.0);
+        let moved = to.enu_from_ecef(&from.ecef_from_enu(&end));
+        assert!(
+            observed.contains(&Vector3::new(moved.x, moved.y, 1.6)),
+            "an end of the set"
+        );
+        for strip in &observed.strips[..2] {
+            assert!(strip.r().is_finite() && strip.h().iter().all(|v| v.is_finite()));
+        }
     }
 
     #[test]
