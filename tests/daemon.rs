@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 
 use common::daemon::{
-    assert_matches_replay, datagrams, free_udp_port, listen, planner_objects, planner_socket,
+    assert_matches_replay, datagrams, feed, free_udp_port, listen, planner_objects, planner_socket,
     Daemon,
 };
 use common::{bad_datagrams, capture_datagrams, interleave, repo, Slot};
@@ -37,15 +37,8 @@ fn unicast_daemon_publishes_what_replay_prints_and_accounts_for_every_datagram()
         &format!("bind = \"127.0.0.1:{port}\""),
         planner_addr,
     );
-    let sender = UdpSocket::bind("127.0.0.1:0").expect("sender");
     let datagrams = datagrams();
-    for d in &datagrams {
-        sender.send_to(d, ("127.0.0.1", port)).expect("send");
-    }
-    let status = daemon.wait_for(
-        |s| s["received"] == datagrams.len() as u64 && s["balanced"] == true,
-        "every datagram to be processed",
-    );
+    let status = feed(&daemon, port, &datagrams, datagrams.len());
     assert_accounted(&status, datagrams.len());
     daemon.stop();
     assert_matches_replay(planner_objects(&received), datagrams.len());

@@ -16,7 +16,7 @@ use v2xgw_frames::geodesy::{Geodetic, LocalTangentFrame};
 use base64::Engine;
 use common::broker::{Broker, Received, Subscriber};
 use common::daemon::{
-    assert_matches_replay, datagrams, free_udp_port, listen, planner_objects, planner_socket,
+    assert_matches_replay, datagrams, feed, free_udp_port, listen, planner_objects, planner_socket,
     Daemon,
 };
 use common::repo;
@@ -180,10 +180,16 @@ fn checked(
             "{topic}: axis {axis}: {got} vs {want}"
         );
     }
-    // Topic: prefix, queue, type, uuid, then one quadkey digit per level, of the position.
     let head = format!("{PREFIX}/inQueue/v2x/fused/{CLIENT_ID}/");
+    assert_topic_tile(topic, &head, position.lat_deg, position.lon_deg);
+    object
+}
+
+/// `topic` is `head` then one quadkey digit per level, [`QUADKEY_LEVEL`] of them, of a tile
+/// holding the position.
+fn assert_topic_tile(topic: &str, head: &str, lat_deg: f64, lon_deg: f64) {
     let digits: Vec<u8> = topic
-        .strip_prefix(&head)
+        .strip_prefix(head)
         .unwrap_or_else(|| panic!("{topic} does not start with {head}"))
         .split('/')
         .map(|level| match level {
@@ -194,10 +200,9 @@ fn checked(
     assert_eq!(digits.len(), QUADKEY_LEVEL, "{topic}");
     let (west, south, east, north) = tile_bounds_deg(&digits);
     assert!(
-        (west..east).contains(&position.lon_deg) && (south..north).contains(&position.lat_deg),
-        "{topic}: {position:?} outside its tile {west} {south} {east} {north}"
+        (west..east).contains(&lon_deg) && (south..north).contains(&lat_deg),
+        "{topic}: ({lat_deg}, {lon_deg}) outside its tile {west} {south} {east} {north}"
     );
-    object
 }
 
 /// (time, fused id) of a fused object.
@@ -205,19 +210,6 @@ fn key(object: &Value) -> (String, u64) {
     (
         object["time_its_ms"].to_string(),
         object["fused_id"].as_u64().unwrap(),
-    )
-}
-
-/// Sends `datagrams` to the daemon's input port and waits until all `total` so far are
-/// processed.
-fn feed(daemon: &Daemon, port: u16, datagrams: &[Vec<u8>], total: usize) -> Value {
-    let sender = std::net::UdpSocket::bind("127.0.0.1:0").expect("sender");
-    for d in datagrams {
-        sender.send_to(d, ("127.0.0.1", port)).expect("send");
-    }
-    daemon.wait_for(
-        |s| s["received"] == total as u64 && s["balanced"] == true,
-        "every datagram to be processed",
     )
 }
 
@@ -289,20 +281,11 @@ fn check_relayed_cams(cams: &Subscriber, datagrams: &[Vec<u8>]) {
             "generation time"
         );
         let position = &message_view.reference_position;
-        let digits: Vec<u8> = topic
-            .strip_prefix(&format!("{PREFIX}/inQueue/v2x/cam/{uuid}/"))
-            .unwrap_or_else(|| panic!("{topic}"))
-            .split('/')
-            .map(|level| level.parse().expect("a quadkey digit"))
-            .collect();
-        let (west, south, east, north) = tile_bounds_deg(&digits);
-        let (lat, lon) = (
-            position.latitude_deg.unwrap(),
-            position.longitude_deg.unwrap(),
-        );
-        assert!(
-            (west..east).contains(&lon) && (south..north).contains(&lat),
-            "{topic}"
+        assert_topic_tile(
+            topic,
+            &format!("{PREFIX}/inQueue/v2x/cam/{uuid}/"),
+            position.latitude_deg.expect("a CAM's latitude"),
+            position.longitude_deg.expect("a CAM's longitude"),
         );
     }
     println!("{} CAMs relayed in its-client's envelope", received.len());

@@ -250,3 +250,16 @@ pub fn brief(objects: &[Value]) -> String {
         .collect::<Vec<_>>()
         .join("; ")
 }
+
+/// Sends `datagrams` to the daemon's input port and waits until all `total` so far are
+/// processed.
+pub fn feed(daemon: &Daemon, port: u16, datagrams: &[Vec<u8>], total: usize) -> Value {
+    let sender = UdpSocket::bind("127.0.0.1:0").expect("sender");
+    for d in datagrams {
+        sender.send_to(d, ("127.0.0.1", port)).expect("send");
+    }
+    daemon.wait_for(
+        |s| s["received"] == total as u64 && s["balanced"] == true,
+        "every datagram to be processed",
+    )
+}
