@@ -5,6 +5,7 @@
 //!   dispatched on the ItsPduHeader, with typed [`DecodeError`]s.
 //! - [`json`]: the stable JSON form of every message (ITU-T X.697 JER field names), which
 //!   round-trips to the same bytes.
+//! - [`its_client`]: Orange its-client's JSON of CAM, CPM v2 and DENM, for MQTT consumers.
 //! - [`uper`]: the UPER decoder behind [`decode`] (a fast one of ours, rasn's when it is not
 //!   sure).
 //! - [`view`]: the message in SI units with explicit names, "unavailable" values as `None`.
@@ -14,6 +15,7 @@ pub mod cpm_v2;
 pub mod error;
 pub mod header;
 mod integer_range;
+pub mod its_client;
 pub mod json;
 pub mod link;
 pub mod message;
