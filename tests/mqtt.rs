@@ -1,6 +1,7 @@
 //! The MQTT uplink and downlink against a real broker (Mosquitto on loopback, started by the
 //! test): the daemon's fused objects arrive on its-client's topic layout, in the documented
-//! envelope, one message per planner datagram, over TLS too; a broker restart loses nothing
+//! envelope, one message per planner datagram, over TLS too, and the CAMs and CPMs received in
+//! its-client's envelopes; a broker restart loses nothing
 //! the buffer holds, what the buffer could not hold is counted, and the planner output stays
 //! the replay's; a second gateway fuses the first one's road users and holds the truth.
 
@@ -20,6 +21,7 @@ use common::daemon::{
     Daemon,
 };
 use common::repo;
+use v2xgw_codec::its_client::to_its_client;
 use v2xgw_codec::link::{parse_datagram, Framing};
 use v2xgw_codec::view::{view, GenerationTime};
 use v2xgw_codec::{decode_with_port, ItsMessage};
@@ -226,33 +228,40 @@ fn paced(steps: Vec<Vec<(u16, Vec<u8>)>>, period_ms: u64) -> std::thread::JoinHa
     })
 }
 
-/// Every CAM of `datagrams` arrived once, in order, as its-client's CAM schema says (checked
-/// against that schema when `../shared` has it), its payload the CAM's own bytes, on the
-/// topic of its sender and of the quadkey of its reference position, stamped with its
-/// generation time.
-fn check_relayed_cams(cams: &Subscriber, datagrams: &[Vec<u8>]) {
-    let sent: Vec<(Vec<u8>, ItsMessage)> = datagrams
+/// Every message of `message_type` ("cam" or "cpm") of `datagrams` that its-client has a
+/// schema for arrived once, in order, as that schema says (checked against it when
+/// `../shared` has it): a CAM as its own bytes, a CPM as its-client's JSON of the datagram's
+/// CPM; on the topic of its sender and of the quadkey of its reference position, stamped with
+/// its generation (reference) time. Returns how many of that type were left out (CPMs v1).
+fn check_relayed(relayed: &Subscriber, datagrams: &[Vec<u8>], message_type: &str) -> usize {
+    let of_type: Vec<(Vec<u8>, ItsMessage)> = datagrams
         .iter()
         .filter_map(|d| {
             let parsed = parse_datagram(Framing::C2p, d).expect("a capture datagram");
             let pdu = parsed.pdu?.to_vec();
-            match decode_with_port(&pdu, parsed.btp_port()) {
-                Ok(message @ ItsMessage::Cam(_)) => Some((pdu, message)),
-                _ => None,
-            }
+            let message = decode_with_port(&pdu, parsed.btp_port()).ok()?;
+            (its_client_type(&message) == message_type).then_some((pdu, message))
         })
         .collect();
-    let received = cams.wait_for(sent.len());
-    assert_eq!(received.len(), sent.len(), "one message per CAM");
-    let schema =
-        std::fs::read_to_string(repo("../shared/its-client-schemas/cam_schema_2-4-0.json"))
-            .ok()
-            .map(|text| {
-                let schema: Value = serde_json::from_str(&text).expect("its-client CAM schema");
-                jsonschema::validator_for(&schema).expect("a valid JSON Schema")
-            });
+    let (sent, left_out): (Vec<_>, Vec<_>) = of_type
+        .into_iter()
+        .partition(|(_, message)| to_its_client(message).is_ok());
+    let received = relayed.wait_for(sent.len());
+    assert_eq!(received.len(), sent.len(), "one message per {message_type}");
+    let schema = std::fs::read_to_string(repo(&format!(
+        "../shared/its-client-schemas/{}",
+        match message_type {
+            "cam" => "cam_schema_2-4-0.json",
+            _ => "cpm_schema_2-1-1.json",
+        }
+    )))
+    .ok()
+    .map(|text| {
+        let schema: Value = serde_json::from_str(&text).expect("its-client schema");
+        jsonschema::validator_for(&schema).expect("a valid JSON Schema")
+    });
     if schema.is_none() {
-        println!("its-client CAM schema check skipped: ../shared is absent");
+        println!("its-client {message_type} schema check skipped: ../shared is absent");
     }
     for ((topic, payload), (pdu, message)) in received.iter().zip(&sent) {
         let envelope: Value = serde_json::from_slice(payload).expect("JSON");
@@ -263,32 +272,56 @@ fn check_relayed_cams(cams: &Subscriber, datagrams: &[Vec<u8>]) {
                 .collect();
             assert!(errors.is_empty(), "{topic}: {errors:?}");
         }
-        let bytes = base64::engine::general_purpose::STANDARD
-            .decode(envelope["message"]["payload"].as_str().expect("payload"))
-            .expect("base64");
-        assert_eq!(&bytes, pdu, "the CAM's own bytes");
+        if message_type == "cam" {
+            let bytes = base64::engine::general_purpose::STANDARD
+                .decode(envelope["message"]["payload"].as_str().expect("payload"))
+                .expect("base64");
+            assert_eq!(&bytes, pdu, "the CAM's own bytes");
+        } else {
+            let its_client = to_its_client(message).expect("its-client form");
+            assert_eq!(envelope["message"], its_client.message, "the CPM's JSON");
+            assert_eq!(envelope["version"], its_client.version);
+        }
         let message_view = view(message);
         let station = message_view.station_id;
         let uuid = format!("{CLIENT_ID}_{station}");
         assert_eq!(envelope["source_uuid"], uuid.as_str());
-        let GenerationTime::DeltaMs(delta) = message_view.time else {
-            panic!("a CAM has a generationDeltaTime");
-        };
         let its_ms = envelope["timestamp"].as_i64().unwrap() - UNIX_MS_AT_ITS_ZERO_SINCE_2017;
-        assert_eq!(
-            its_ms.rem_euclid(65_536),
-            i64::from(delta),
-            "generation time"
-        );
+        match message_view.time {
+            GenerationTime::DeltaMs(delta) => {
+                assert_eq!(
+                    its_ms.rem_euclid(65_536),
+                    i64::from(delta),
+                    "generation time"
+                )
+            }
+            GenerationTime::TimestampItsMs(reference) => {
+                assert_eq!(its_ms, reference as i64, "reference time")
+            }
+        }
         let position = &message_view.reference_position;
         assert_topic_tile(
             topic,
-            &format!("{PREFIX}/inQueue/v2x/cam/{uuid}/"),
-            position.latitude_deg.expect("a CAM's latitude"),
-            position.longitude_deg.expect("a CAM's longitude"),
+            &format!("{PREFIX}/inQueue/v2x/{message_type}/{uuid}/"),
+            position.latitude_deg.expect("a latitude"),
+            position.longitude_deg.expect("a longitude"),
         );
     }
-    println!("{} CAMs relayed in its-client's envelope", received.len());
+    println!(
+        "{} {message_type} messages relayed in its-client's envelope, {} left out",
+        received.len(),
+        left_out.len()
+    );
+    left_out.len()
+}
+
+/// The its-client `message_type` of `message`.
+fn its_client_type(message: &ItsMessage) -> &'static str {
+    match message {
+        ItsMessage::Cam(_) => "cam",
+        ItsMessage::CpmV1(_) | ItsMessage::CpmV2(_) => "cpm",
+        ItsMessage::Denm(_) => "denm",
+    }
 }
 
 #[test]
@@ -298,15 +331,19 @@ fn fused_objects_arrive_on_their_quadkey_topics_as_documented_one_per_planner_da
     };
     let subscriber = subscribe(&broker);
     let cams = Subscriber::start(&broker, &format!("{PREFIX}/inQueue/v2x/cam/#"));
+    let cpms = Subscriber::start(&broker, &format!("{PREFIX}/inQueue/v2x/cpm/#"));
     let (daemon, port, received) = gateway(
         "mqtt-topics",
         &broker.url(),
-        "publish = [\"fused\", \"cam\"]",
+        "publish = [\"fused\", \"cam\", \"cpm\"]",
     );
     let datagrams = datagrams();
-    feed(&daemon, port, &datagrams, datagrams.len());
+    let status = feed(&daemon, port, &datagrams, datagrams.len());
     daemon.stop();
-    check_relayed_cams(&cams, &datagrams);
+    check_relayed(&cams, &datagrams, "cam");
+    let left_out = check_relayed(&cpms, &datagrams, "cpm");
+    assert!(left_out > 0, "the capture has CPMs of TR 103 562");
+    assert_eq!(status["mqtt"]["not_relayed"], left_out, "{status}");
     let planned = planner_objects(&received);
     let messages = subscriber.wait_for(planned.len());
     let validator = envelope_validator();

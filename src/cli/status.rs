@@ -13,8 +13,8 @@ use serde_json::json;
 
 use v2xgw::daemon::metrics::{
     DECODED, DOWNLINK, DROPPED, KERNEL_DROPS, MQTT_BUFFERED, MQTT_CONNECTED,
-    MQTT_CONNECTION_ERRORS, MQTT_OVERFLOW, MQTT_SENT, PUBLISHED, RECEIVED, REJECTED,
-    SENDER_MEASUREMENT_TIME, SENDER_READING, SENDER_SUSPECT, TRACKS,
+    MQTT_CONNECTION_ERRORS, MQTT_NOT_RELAYED, MQTT_OVERFLOW, MQTT_SENT, PUBLISHED, RECEIVED,
+    REJECTED, SENDER_MEASUREMENT_TIME, SENDER_READING, SENDER_SUSPECT, TRACKS,
 };
 
 /// Arguments of `v2xgw status`.
@@ -154,15 +154,18 @@ impl Status {
                 | MQTT_SENT
                 | MQTT_BUFFERED
                 | MQTT_OVERFLOW
-                | MQTT_CONNECTION_ERRORS => {
+                | MQTT_CONNECTION_ERRORS
+                | MQTT_NOT_RELAYED => {
                     let key = match name {
                         MQTT_CONNECTED => "connected",
                         MQTT_SENT => "sent",
                         MQTT_BUFFERED => "buffered",
                         MQTT_OVERFLOW => "overflow",
+                        MQTT_NOT_RELAYED => "not_relayed",
                         _ => "connection_errors",
                     };
-                    status.mqtt.insert(key, value);
+                    // not_relayed has one series per message type.
+                    *status.mqtt.entry(key).or_default() += value;
                     continue;
                 }
                 _ => continue,

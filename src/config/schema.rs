@@ -209,10 +209,15 @@ pub struct MqttOutput {
     /// Level of the quadkey topic levels (1..=24): tiles of about 40000 km / 2^level.
     #[serde(default = "default_quadkey_level")]
     pub quadkey_level: u8,
-    /// What is published: `fused` (the fused road users) and `cam` (every CAM received, in
-    /// its-client's envelope).
+    /// What is published: `fused` (the fused road users), and every `cam`, `cpm` (TS 103
+    /// 324's) or `denm` received, in its-client's envelope.
     #[serde(default = "default_mqtt_publish")]
     pub publish: Vec<String>,
+    /// its-client `message_format` of relayed CAMs: `asn1/uper` (the received bytes, base64)
+    /// or `json/raw` (its-client's JSON). CPMs and DENMs are always `json/raw`, the only form
+    /// its-client's schemas give them.
+    #[serde(default = "default_cam_format")]
+    pub cam_format: String,
     /// TLS files (PEM), with an `mqtts://` broker only.
     pub tls: Option<MqttTls>,
     /// Fused road users of other gateways, read from the same broker.
@@ -240,6 +245,10 @@ fn default_downlink_station_type() -> String {
 
 fn default_mqtt_publish() -> Vec<String> {
     vec!["fused".to_owned()]
+}
+
+fn default_cam_format() -> String {
+    "asn1/uper".to_owned()
 }
 
 fn default_topic_prefix() -> String {

@@ -15,7 +15,10 @@ use super::locate::{KeyPath, PathSegment};
 use crate::pipeline::senders::SuspectPolicy;
 
 /// What `[outputs.mqtt] publish` may list.
-pub const MQTT_PUBLISH: [&str; 2] = ["fused", "cam"];
+pub const MQTT_PUBLISH: [&str; 4] = ["fused", "cam", "cpm", "denm"];
+
+/// The its-client `message_format`s a relayed CAM may have (`[outputs.mqtt] cam_format`).
+pub const CAM_FORMATS: [&str; 2] = ["asn1/uper", "json/raw"];
 
 /// What a key's value must be.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -711,8 +714,15 @@ pub const KEYS: &[KeySpec] = &[
     ),
     key(
         "outputs.mqtt.publish",
-        Kind::TextList("an array of \"fused\" and \"cam\", e.g. [\"fused\", \"cam\"]"),
-        "what the uplink publishes: the fused road users, every CAM received",
+        Kind::TextList(
+            "an array of \"fused\", \"cam\", \"cpm\" and \"denm\", e.g. [\"fused\", \"cpm\"]",
+        ),
+        "what the uplink publishes: the fused road users, every CAM, CPM or DENM received",
+    ),
+    key(
+        "outputs.mqtt.cam_format",
+        Kind::Choice(&CAM_FORMATS),
+        "its-client message format of relayed CAMs: the received bytes, or its JSON",
     ),
     key(
         "outputs.mqtt.publish[]",

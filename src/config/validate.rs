@@ -525,16 +525,17 @@ fn mqtt_output(c: &mut Checker, path: &KeyPath, mqtt: &MqttOutput) {
     c.integer(path.key("quadkey_level"), u64::from(mqtt.quadkey_level));
     for (index, what) in mqtt.publish.iter().enumerate() {
         if !spec::MQTT_PUBLISH.contains(&what.as_str()) {
-            let more = if matches!(what.as_str(), "cpm" | "denm") {
-                " (its-client's CPM and DENM JSON is not written yet)"
-            } else {
-                ""
-            };
             c.against_spec(
                 path.key("publish").index(index),
-                format!("`{what}` cannot be published{more}"),
+                format!("`{what}` cannot be published"),
             );
         }
+    }
+    if !spec::CAM_FORMATS.contains(&mqtt.cam_format.as_str()) {
+        c.against_spec(
+            path.key("cam_format"),
+            format!("`{}` is no its-client message format", mqtt.cam_format),
+        );
     }
     if let Some(downlink) = &mqtt.downlink {
         mqtt_downlink(c, &path.key("downlink"), downlink, &mqtt.client_id);

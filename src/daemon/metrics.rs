@@ -9,6 +9,8 @@ use metrics_exporter_prometheus::PrometheusBuilder;
 
 use std::collections::BTreeMap;
 
+use v2xgw_codec::MessageType;
+
 use crate::pipeline::accounting::Outcome;
 use crate::pipeline::remote::DownlinkRejection;
 use crate::pipeline::senders::SenderReport;
@@ -46,6 +48,9 @@ pub const MQTT_BUFFERED: &str = "v2xgw_mqtt_buffered_messages";
 pub const MQTT_OVERFLOW: &str = "v2xgw_mqtt_buffer_overflow_total";
 /// Failed MQTT connections and connection attempts.
 pub const MQTT_CONNECTION_ERRORS: &str = "v2xgw_mqtt_connection_errors_total";
+/// Received messages of a relayed kind left out, per message type (`message`): those
+/// its-client has no schema for (CPMs of TR 103 562).
+pub const MQTT_NOT_RELAYED: &str = "v2xgw_mqtt_not_relayed_total";
 
 /// Downlink messages, by outcome: `tracked` or the reason they were not used.
 pub const DOWNLINK: &str = "v2xgw_downlink_messages_total";
@@ -129,6 +134,11 @@ pub fn mqtt_overflow(messages: usize) {
 /// Counts a failed MQTT connection or connection attempt.
 pub fn mqtt_connection_error() {
     counter!(MQTT_CONNECTION_ERRORS).increment(1);
+}
+
+/// Counts a received message the uplink could not relay.
+pub fn mqtt_not_relayed(message: MessageType) {
+    counter!(MQTT_NOT_RELAYED, "message" => message.name()).increment(1);
 }
 
 /// Counts a downlink message's outcome.

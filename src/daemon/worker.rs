@@ -155,8 +155,8 @@ pub fn run(
                 for publication in &ingested.publications {
                     outputs.publish(publication, pipeline.frame());
                 }
-                if let (Some(cam), Some(mqtt)) = (&ingested.relayed, &outputs.mqtt) {
-                    mqtt.publish_cam(cam);
+                if let (Some(relayed), Some(mqtt)) = (&ingested.relayed, &outputs.mqtt) {
+                    mqtt.publish_relayed(relayed);
                 }
                 if !ingested.publications.is_empty() {
                     metrics::senders(&pipeline.senders());

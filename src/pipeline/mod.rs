@@ -81,21 +81,24 @@ pub struct Ingested {
     pub outcome: Outcome,
     /// Publications that fell due at its receive time (before it was applied).
     pub publications: Vec<Publication>,
-    /// The message itself, when it is a CAM in time and relaying CAMs is configured.
-    pub relayed: Option<RelayedCam>,
+    /// The message itself, when it is in time and the MQTT uplink relays its kind.
+    pub relayed: Option<Relayed>,
 }
 
-/// A received CAM as the MQTT uplink relays it.
+/// A received message as the MQTT uplink relays it.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RelayedCam {
+pub struct Relayed {
     /// The sender.
     pub station_id: u32,
-    /// Its generation time, TimestampIts ms (resolved against the receive clock).
+    /// Its generation time (a DENM's and CPM's reference time), TimestampIts ms, resolved
+    /// against the receive clock.
     pub generated_its_ms: f64,
-    /// The reference position, if available.
+    /// Its reference position (a DENM's event position), if available.
     pub position_deg: Option<(f64, f64)>,
-    /// The UPER bytes of the CAM (the facilities PDU).
+    /// The UPER bytes of the facilities PDU.
     pub pdu: Vec<u8>,
+    /// The message, decoded.
+    pub message: ItsMessage,
 }
 
 /// Fused objects published at one step.
@@ -360,7 +363,7 @@ impl Pipeline {
         &mut self,
         arrival: &Arrival<'_>,
         publications: &mut Vec<Publication>,
-        relayed: &mut Option<RelayedCam>,
+        relayed: &mut Option<Relayed>,
     ) -> Outcome {
         if let (Some(i), Some(source)) = (arrival.input, arrival.source) {
             if let Some(allow) = &self.settings.inputs[i].allow {
@@ -413,22 +416,24 @@ impl Pipeline {
         if now_ms - generated_ms > self.settings.stale_after_ms {
             return Outcome::Dropped(DropReason::Stale);
         }
-        if self.settings.relay_cams && matches!(message, ItsMessage::Cam(_)) {
-            let position = &view.reference_position;
-            *relayed = Some(RelayedCam {
-                station_id: view.station_id,
-                generated_its_ms: generated_ms,
-                position_deg: position.latitude_deg.zip(position.longitude_deg),
-                pdu: pdu.to_vec(),
-            });
-        }
-        match message {
+        let outcome = match message {
             ItsMessage::Denm(_) => Outcome::Decoded(kind),
             ItsMessage::Cam(_) => self.on_cam(&view, kind, generated_ms, now_ms),
             ItsMessage::CpmV1(_) | ItsMessage::CpmV2(_) => {
                 self.on_cpm(&view, kind, generated_ms, now_ms)
             }
+        };
+        if self.settings.relay.includes(message.message_type()) {
+            let position = &view.reference_position;
+            *relayed = Some(Relayed {
+                station_id: view.station_id,
+                generated_its_ms: generated_ms,
+                position_deg: position.latitude_deg.zip(position.longitude_deg),
+                pdu: pdu.to_vec(),
+                message,
+            });
         }
+        outcome
     }
 }
 

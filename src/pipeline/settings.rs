@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use std::net::IpAddr;
 
 use v2xgw_codec::link::Framing;
+use v2xgw_codec::MessageType;
 use v2xgw_estimator::{Gain, MotionBounds, TrackConfig};
 use v2xgw_frames::{BoundsConfig, SenderConventions, StationType};
 
@@ -66,8 +67,30 @@ pub struct Settings {
     pub origin: Option<(f64, f64, f64)>,
     /// The MQTT downlink's sources, if one is configured.
     pub downlink: Option<DownlinkSettings>,
-    /// Whether received CAMs are handed on for the MQTT uplink to relay.
-    pub relay_cams: bool,
+    /// Which received messages are handed on for the MQTT uplink to relay.
+    pub relay: Relay,
+}
+
+/// Which kinds of received message the MQTT uplink relays (`[outputs.mqtt] publish`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Relay {
+    /// CAMs.
+    pub cam: bool,
+    /// CPMs, of either version.
+    pub cpm: bool,
+    /// DENMs.
+    pub denm: bool,
+}
+
+impl Relay {
+    /// Whether messages of `message_type` are relayed.
+    pub fn includes(&self, message_type: MessageType) -> bool {
+        match message_type {
+            MessageType::Cam => self.cam,
+            MessageType::CpmV1 | MessageType::CpmV2 => self.cpm,
+            MessageType::Denm => self.denm,
+        }
+    }
 }
 
 /// Who the MQTT downlink accepts and how their road users are listed.
@@ -192,14 +215,21 @@ impl Settings {
                 vertical_offset_m: bounds.for_station(station_type).vertical_offset_m,
             })
         });
-        let relay_cams = config
-            .outputs
-            .mqtt
-            .as_ref()
-            .is_some_and(|mqtt| mqtt.publish.iter().any(|p| p == "cam"));
+        let publishes = |what: &str| {
+            config
+                .outputs
+                .mqtt
+                .as_ref()
+                .is_some_and(|mqtt| mqtt.publish.iter().any(|p| p == what))
+        };
+        let relay = Relay {
+            cam: publishes("cam"),
+            cpm: publishes("cpm"),
+            denm: publishes("denm"),
+        };
         Ok(Self {
             downlink,
-            relay_cams,
+            relay,
             inputs,
             bounds,
             conventions,

@@ -1,6 +1,6 @@
 //! The MQTT uplink (rumqttc, MQTT v5): every fused road user as JSON
-//! ([`message::FusedEnvelope`]) and, if configured, every CAM received
-//! ([`message::CamEnvelope`]), under its-client's topic layout ([`topic`]); and the downlink,
+//! ([`message::FusedEnvelope`]) and, if configured, every CAM, CPM or DENM received
+//! ([`message::RelayEnvelope`]), under its-client's topic layout ([`topic`]); and the downlink,
 //! other gateways' road users handed to the pipeline.
 //!
 //! The pipeline thread only pushes into a bounded [`outbox::Outbox`] and never waits on the
@@ -27,16 +27,16 @@ use rumqttc::{Outgoing, TlsConfiguration, Transport};
 use serde_json::value::RawValue;
 use tokio::sync::watch;
 use tokio::task::JoinHandle;
-use tracing::{info, warn};
+use tracing::{debug, info, warn};
 use v2xgw_frames::geodesy::LocalTangentFrame;
 
 use crate::config::MqttOutput;
 use crate::daemon::metrics;
 use crate::outputs::json_text;
 use crate::pipeline::publish::FusedObject;
-use crate::pipeline::RelayedCam;
+use crate::pipeline::Relayed;
 use broker::BrokerUrl;
-use message::{CamEnvelope, FusedEnvelope, CAM_MESSAGE_TYPE, FUSED_MESSAGE_TYPE};
+use message::{CamFormat, FusedEnvelope, RelayEnvelope, FUSED_MESSAGE_TYPE};
 use outbox::{Message, Outbox};
 
 /// First wait before reconnecting; doubled after each failure up to [`MAX_BACKOFF`].
@@ -57,6 +57,7 @@ pub struct MqttUplink {
     client_id: String,
     topic_prefix: String,
     quadkey_level: u8,
+    cam_format: CamFormat,
     connected: watch::Receiver<bool>,
     closing: watch::Sender<bool>,
     tasks: [JoinHandle<()>; 2],
@@ -120,6 +121,7 @@ impl MqttUplink {
             client_id: config.client_id.clone(),
             topic_prefix: config.topic_prefix.clone(),
             quadkey_level: config.quadkey_level,
+            cam_format: CamFormat::from_setting(&config.cam_format),
             connected,
             closing,
             tasks: [connection, forwarding],
@@ -136,17 +138,25 @@ impl MqttUplink {
         self.queue(FUSED_MESSAGE_TYPE, &self.client_id, Some(position), json);
     }
 
-    /// Queues a received CAM for the broker; never waits. Without a reference position
-    /// its topic has no quadkey levels.
-    pub fn publish_cam(&self, cam: &RelayedCam) {
-        let envelope = CamEnvelope::new(cam, &self.client_id);
-        let json = json_text(&envelope);
-        self.queue(
-            CAM_MESSAGE_TYPE,
-            &envelope.source_uuid,
-            cam.position_deg,
-            json,
-        );
+    /// Queues a received message for the broker; never waits. Without a reference position
+    /// its topic has no quadkey levels. A CPM of TR 103 562, which its-client has no schema
+    /// for, is counted and left out.
+    pub fn publish_relayed(&self, relayed: &Relayed) {
+        match RelayEnvelope::new(relayed, &self.client_id, self.cam_format) {
+            Ok(envelope) => {
+                let json = json_text(&envelope);
+                self.queue(
+                    envelope.message_type,
+                    &envelope.source_uuid,
+                    relayed.position_deg,
+                    json,
+                );
+            }
+            Err(unsupported) => {
+                metrics::mqtt_not_relayed(relayed.message.message_type());
+                debug!(station = relayed.station_id, "not relayed: {unsupported}");
+            }
+        }
     }
 
     /// Queues `json` on the topic of `message_type` from `source_uuid` at `position_deg`.

@@ -17,9 +17,6 @@ use super::json_object::{array, choice, integer, measured, named_bits, Object};
 use crate::asn1::its_v2::cam_pdu_descriptions as pdu;
 use crate::asn1::its_v2::its_container as its;
 
-/// The its-client CAM schema version.
-pub(super) const SCHEMA_VERSION: &str = "2.4.0";
-
 const ACCELERATION_CONTROL: [&str; 7] = [
     "brake_pedal_engaged",
     "gas_pedal_engaged",

@@ -26,9 +26,6 @@ use crate::asn1::cdd_v2::{
 };
 use crate::cpm_v2::{CpmContainer, CpmV2};
 
-/// The its-client CPM schema version.
-pub(super) const SCHEMA_VERSION: &str = "2.1.1";
-
 /// MatrixIncludedComponents' named bits, in bit order.
 const MATRIX_COMPONENTS: [&str; 13] = [
     "x_position",

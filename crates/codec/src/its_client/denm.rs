@@ -19,9 +19,6 @@ use super::json_object::{array, bits_integer, integer, Object};
 use crate::asn1::its_v2::denm_pdu_descriptions as pdu;
 use crate::asn1::its_v2::its_container as its;
 
-/// The its-client DENM schema version.
-pub(super) const SCHEMA_VERSION: &str = "2.3.0";
-
 /// The `message` of a DENM.
 pub(super) fn message(denm: &pdu::DENM) -> Value {
     let body = &denm.denm;

@@ -25,6 +25,13 @@ use serde_json::Value;
 
 use crate::message::ItsMessage;
 
+/// The its-client CAM schema version [`to_its_client`] follows (its `asn1/uper` form too).
+pub const CAM_SCHEMA_VERSION: &str = "2.4.0";
+/// The its-client CPM schema version [`to_its_client`] follows.
+pub const CPM_SCHEMA_VERSION: &str = "2.1.1";
+/// The its-client DENM schema version [`to_its_client`] follows.
+pub const DENM_SCHEMA_VERSION: &str = "2.3.0";
+
 /// A message in its-client's form: the envelope's `message_type` and `version`, and `message`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ItsClientMessage {
@@ -49,17 +56,17 @@ pub fn to_its_client(message: &ItsMessage) -> Result<ItsClientMessage, Unsupport
     match message {
         ItsMessage::CpmV2(cpm) => Ok(ItsClientMessage {
             message_type: "cpm",
-            version: cpm::SCHEMA_VERSION,
+            version: CPM_SCHEMA_VERSION,
             message: cpm::message(cpm),
         }),
         ItsMessage::Denm(denm) => Ok(ItsClientMessage {
             message_type: "denm",
-            version: denm::SCHEMA_VERSION,
+            version: DENM_SCHEMA_VERSION,
             message: denm::message(denm),
         }),
         ItsMessage::Cam(cam) => Ok(ItsClientMessage {
             message_type: "cam",
-            version: cam::SCHEMA_VERSION,
+            version: CAM_SCHEMA_VERSION,
             message: cam::message(cam),
         }),
         ItsMessage::CpmV1(_) => Err(Unsupported::CpmV1),
