@@ -117,6 +117,10 @@ pub struct Datagram<'a> {
     pub pdu: Option<&'a [u8]>,
     /// Byte offset of the PDU in the input.
     pub pdu_offset: Option<usize>,
+    /// The secured GeoNetworking envelope (IEEE 1609.2 `Ieee1609Dot2Data`, its signature
+    /// included) as a slice of the input, for a signature check.
+    #[serde(skip)]
+    pub secured_envelope: Option<&'a [u8]>,
 }
 
 impl Datagram<'_> {
@@ -191,6 +195,7 @@ pub fn parse_datagram(framing: Framing, bytes: &[u8]) -> Result<Datagram<'_>, Li
         layers: Layers::default(),
         pdu: None,
         pdu_offset: None,
+        secured_envelope: None,
     };
     match framing {
         Framing::C2p => parse_c2p(bytes, &mut datagram)?,
@@ -283,6 +288,10 @@ fn parse_geonet<'a>(
 ) -> Result<geonet::PayloadSpan, LinkError> {
     let (repr, span) = geonet::Repr::parse(bytes).map_err(|e| e.shifted(base))?;
     let next = repr.common.next_header;
+    if let Some(envelope) = &repr.secured {
+        let at = geonet::basic::HEADER_LEN;
+        datagram.secured_envelope = Some(&bytes[at..at + envelope.envelope_len]);
+    }
     datagram.layers.geonet = Some(repr);
     let payload = &bytes[span.offset..span.offset + span.len];
     match next {
