@@ -132,7 +132,7 @@ fn an_unknown_table_is_an_unknown_key_of_the_document() {
         format!(
             "FILE:{line}:{column}: key `metric`: unknown key (did you mean `metrics`?); \
              allowed: `ego`, `origin`, `inputs`, `station_types`, `cpm_conventions`, \
-             `object_classes`, `tracking`, `suspects`, `outputs`, `metrics`, `log`\n"
+             `object_classes`, `tracking`, `suspects`, `outputs`, `metrics`, `log`, `security`\n"
         )
     );
 }

@@ -13,6 +13,9 @@ use serde_json::{json, Value};
 use v2xgw_codec::link::capture::{frame_datagram, read_capture, C2P_UDP_PORT};
 use v2xgw_codec::link::{parse_datagram, Datagram, Framing, LinkError};
 use v2xgw_codec::{decode_with_port, json as message_json, view::view, DecodeError};
+use v2xgw_security::Verifier;
+
+use v2xgw::config::Security;
 
 /// Arguments of `v2xgw decode`.
 #[derive(Debug, clap::Args)]
@@ -57,6 +60,7 @@ struct DecodeSummary {
     stations: BTreeMap<u32, u64>,
     skipped: BTreeMap<String, u64>,
     rejected: BTreeMap<String, u64>,
+    signatures: BTreeMap<String, u64>,
 }
 
 /// Decodes every frame of every file; `Ok(false)` when some frame was rejected.
@@ -64,9 +68,12 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let mut summary = DecodeSummary::default();
+    // One verifier for the whole run: a certificate seen in one file verifies the digest-signed
+    // packets of the next.
+    let mut verifier = Verifier::new(Security::default().certificates as usize);
     for file in &args.files {
         for unit in read_units(file)? {
-            let record = record(args, &unit, &mut summary);
+            let record = record(args, &unit, &mut verifier, &mut summary);
             if !args.summary {
                 writeln!(out, "{record}")?;
             }
@@ -91,14 +98,16 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
                 "decoded_by_station": stations,
                 "skipped_by_reason": summary.skipped,
                 "rejected_by_kind": summary.rejected,
+                "signatures_by_verdict": summary.signatures,
             })
         )?;
     }
     Ok(summary.rejected.is_empty())
 }
 
-/// The output record of one unit, counted into `summary`.
-fn record(args: &Args, unit: &Unit, summary: &mut DecodeSummary) -> Value {
+/// The output record of one unit, counted into `summary`; a secured packet's signature is
+/// checked by `verifier` (its verdict in `layers.geonet.secured.signature`).
+fn record(args: &Args, unit: &Unit, verifier: &mut Verifier, summary: &mut DecodeSummary) -> Value {
     summary.frames += 1;
     let mut record = unit.origin.clone();
     let bytes = match &unit.bytes {
@@ -115,6 +124,14 @@ fn record(args: &Args, unit: &Unit, summary: &mut DecodeSummary) -> Value {
         Err(e) => return reject_link(record, summary, &e),
     };
     record["layers"] = serde_json::to_value(&datagram).unwrap_or(Value::Null);
+    if let Some(envelope) = datagram.secured_envelope {
+        let verdict = verifier.verify(envelope);
+        *summary
+            .signatures
+            .entry(verdict.label().to_owned())
+            .or_default() += 1;
+        record["layers"]["geonet"]["secured"]["signature"] = json!(verdict.label());
+    }
     let Some(pdu) = datagram.pdu else {
         return skip(record, summary, "no_facilities_pdu");
     };

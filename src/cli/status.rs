@@ -14,7 +14,7 @@ use serde_json::json;
 use v2xgw::daemon::metrics::{
     DECODED, DOWNLINK, DROPPED, KERNEL_DROPS, MQTT_BUFFERED, MQTT_CONNECTED,
     MQTT_CONNECTION_ERRORS, MQTT_NOT_RELAYED, MQTT_OVERFLOW, MQTT_SENT, PUBLISHED, RECEIVED,
-    REJECTED, SENDER_MEASUREMENT_TIME, SENDER_READING, SENDER_SUSPECT, TRACKS,
+    REJECTED, SENDER_MEASUREMENT_TIME, SENDER_READING, SENDER_SUSPECT, SIGNATURES, TRACKS,
 };
 
 /// Arguments of `v2xgw status`.
@@ -93,6 +93,8 @@ struct Status {
     mqtt: BTreeMap<&'static str, u64>,
     /// Downlink messages by outcome (`tracked` or a rejection reason).
     downlink: BTreeMap<String, u64>,
+    /// Secured datagrams by signature verdict.
+    signatures: BTreeMap<String, u64>,
 }
 
 impl Status {
@@ -142,6 +144,7 @@ impl Status {
                 DROPPED => &mut status.dropped,
                 KERNEL_DROPS => &mut status.kernel_drops,
                 DOWNLINK => &mut status.downlink,
+                SIGNATURES => &mut status.signatures,
                 TRACKS => {
                     status.tracks = value;
                     continue;
@@ -207,6 +210,7 @@ impl Status {
             "readings_by_sender": self.readings,
             "mqtt": (!self.mqtt.is_empty()).then_some(&self.mqtt),
             "downlink_by_outcome": self.downlink,
+            "signatures_by_verdict": self.signatures,
         })
     }
 }

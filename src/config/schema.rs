@@ -42,6 +42,47 @@ pub struct Config {
     /// `[log]`: logging (optional; level `info` when absent).
     #[serde(default)]
     pub log: Log,
+    /// `[security]`: signature checks of secured GeoNetworking packets (optional: `log`).
+    #[serde(default)]
+    pub security: Security,
+}
+
+/// `[security]`: what is done with the signatures of secured packets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Security {
+    /// Whether signatures are checked, and what a failed or unknown one does.
+    #[serde(default)]
+    pub policy: SignaturePolicy,
+    /// Signing certificates remembered (1..=1000000), for packets signed with a digest.
+    #[serde(default = "default_certificates")]
+    pub certificates: u64,
+}
+
+impl Default for Security {
+    fn default() -> Self {
+        Self {
+            policy: SignaturePolicy::default(),
+            certificates: default_certificates(),
+        }
+    }
+}
+
+fn default_certificates() -> u64 {
+    4096
+}
+
+/// What the signature of a secured packet decides.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SignaturePolicy {
+    /// Not checked.
+    Off,
+    /// Checked and counted; one that fails or has an unknown signer is logged and used.
+    #[default]
+    Log,
+    /// Checked and counted; one that fails or has an unknown signer is dropped.
+    Enforce,
 }
 
 /// `[ego]`: the ego vehicle.

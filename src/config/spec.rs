@@ -219,6 +219,9 @@ pub const LOG_LEVELS: &[&str] = &["error", "warn", "info", "debug", "trace"];
 /// The formats of `log.format`, as written in TOML.
 pub const LOG_FORMATS: &[&str] = &["text", "json"];
 
+/// The policies of `security.policy`, as written in TOML.
+pub const SIGNATURE_POLICIES: &[&str] = &["off", "log", "enforce"];
+
 const fn number(min: f64, max: f64) -> Kind {
     Kind::Number {
         min,
@@ -801,6 +804,24 @@ pub const KEYS: &[KeySpec] = &[
         "log.format",
         Kind::Choice(LOG_FORMATS),
         "how each log line is written",
+    ),
+    key(
+        "security",
+        Kind::Table("a [security] table with policy and certificates"),
+        "signature checks of secured GeoNetworking packets",
+    ),
+    key(
+        "security.policy",
+        Kind::Choice(SIGNATURE_POLICIES),
+        "whether signatures are checked, and whether a failed or unknown one is dropped",
+    ),
+    key(
+        "security.certificates",
+        Kind::Integer {
+            min: 1,
+            max: 1_000_000,
+        },
+        "signing certificates remembered for packets signed with a digest",
     ),
 ];
 

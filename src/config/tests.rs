@@ -61,7 +61,7 @@ fn every_key() -> String {
         ("# max_conflict_share = ", "max_conflict_share = "),
         ("# min_evidence = ", "min_evidence = "),
         ("# near_m = ", "near_m = "),
-        ("# policy = ", "policy = "),
+        ("# policy = \"apart\"", "policy = \"apart\""),
         ("# [outputs.mqtt]", "[outputs.mqtt]"),
         ("# broker = ", "broker = "),
         ("# client_id = ", "client_id = "),
@@ -71,6 +71,7 @@ fn every_key() -> String {
         ("# buffer_messages = ", "buffer_messages = "),
         ("# quadkey_level = ", "quadkey_level = "),
         ("# publish = ", "publish = "),
+        ("# cam_format = ", "cam_format = "),
         ("# [outputs.mqtt.tls]", "[outputs.mqtt.tls]"),
         ("# ca_file = ", "ca_file = "),
         ("# certificate_file = ", "certificate_file = "),
@@ -83,6 +84,9 @@ fn every_key() -> String {
             "[outputs.mqtt.downlink.clients]",
         ),
         ("# edge-sodertalje = ", "edge-sodertalje = "),
+        ("# [security]", "[security]"),
+        ("# policy = \"log\"", "policy = \"log\""),
+        ("# certificates = ", "certificates = "),
     ])
 }
 

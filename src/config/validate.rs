@@ -119,6 +119,10 @@ pub fn check(config: &Config) -> Vec<Problem> {
     tracking(&mut c, &root.key("tracking"), &config.tracking);
     suspects(&mut c, &root.key("suspects"), &config.suspects);
     outputs(&mut c, &root.key("outputs"), &config.outputs);
+    c.integer(
+        root.key("security").key("certificates"),
+        config.security.certificates,
+    );
     let listen = root.key("metrics").key("listen");
     if let Some(addr) = c.socket_addr(listen.clone(), &config.metrics.listen) {
         if !addr.ip().is_loopback() {

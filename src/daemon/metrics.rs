@@ -52,6 +52,10 @@ pub const MQTT_CONNECTION_ERRORS: &str = "v2xgw_mqtt_connection_errors_total";
 /// its-client has no schema for (CPMs of TR 103 562).
 pub const MQTT_NOT_RELAYED: &str = "v2xgw_mqtt_not_relayed_total";
 
+/// Secured datagrams by signature verdict (`verdict`: `verified`, `signer_unknown`,
+/// `unsigned`, `bad_signature`, `bad_key`, `unsupported`, `malformed`).
+pub const SIGNATURES: &str = "v2xgw_signatures_total";
+
 /// Downlink messages, by outcome: `tracked` or the reason they were not used.
 pub const DOWNLINK: &str = "v2xgw_downlink_messages_total";
 
@@ -134,6 +138,11 @@ pub fn mqtt_overflow(messages: usize) {
 /// Counts a failed MQTT connection or connection attempt.
 pub fn mqtt_connection_error() {
     counter!(MQTT_CONNECTION_ERRORS).increment(1);
+}
+
+/// Counts a secured datagram's signature verdict.
+pub fn signature(verdict: &'static str) {
+    counter!(SIGNATURES, "verdict" => verdict).increment(1);
 }
 
 /// Counts a received message the uplink could not relay.

@@ -162,6 +162,9 @@ pub fn run(
                     metrics::senders(&pipeline.senders());
                 }
                 metrics::outcome(&ingested.outcome);
+                if let Some(verdict) = ingested.signature {
+                    metrics::signature(verdict);
+                }
                 metrics::latency(received.elapsed().as_secs_f64());
                 metrics::tracks(pipeline.track_count());
                 if let Some(clock) = pipeline.clock_unix_ns() {

@@ -47,9 +47,18 @@ pub struct Accounting {
     pub objects_tracked: u64,
     /// Objects not used, per reason.
     pub objects_dropped: BTreeMap<String, u64>,
+    /// Secured datagrams per signature verdict (`verified`, `signer_unknown`, `unsigned`,
+    /// `bad_signature`, ...), when signatures are checked.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub signatures: BTreeMap<String, u64>,
 }
 
 impl Accounting {
+    /// Counts one secured datagram's signature verdict.
+    pub fn count_signature(&mut self, verdict: &str) {
+        *self.signatures.entry(verdict.to_owned()).or_default() += 1;
+    }
+
     /// Counts one datagram's outcome.
     pub fn count(&mut self, outcome: &Outcome) {
         self.datagrams_in += 1;

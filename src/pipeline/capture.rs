@@ -22,6 +22,7 @@ impl Pipeline {
                     outcome: super::accounting::Outcome::Rejected(rejection),
                     publications: Vec::new(),
                     relayed: None,
+                    signature: None,
                 });
             }
         };

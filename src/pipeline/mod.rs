@@ -37,14 +37,15 @@ use std::net::SocketAddr;
 
 use rate_limit::RateLimit;
 use tracing::{debug, warn};
-use v2xgw_codec::link::{c2p, parse_datagram, Framing};
+use v2xgw_codec::link::{c2p, parse_datagram, Datagram, Framing};
 use v2xgw_codec::view::{view, GenerationTime};
 use v2xgw_codec::{decode_with_port, ItsMessage};
 use v2xgw_estimator::Associator;
 use v2xgw_frames::{EgoPose, Geodetic, LocalTangentFrame};
 use v2xgw_its::StationType;
+use v2xgw_security::{Verdict, Verifier};
 
-use crate::config::{Config, FixedPose, PoseSource};
+use crate::config::{Config, FixedPose, PoseSource, Security, SignaturePolicy};
 use accounting::{Accounting, Outcome};
 use clock::{its_ms_from_unix_ns, resolve_delta_ms};
 use publish::{fuse_tracks, step_time_ms, EgoPrediction, FusedObject, Step, StepContext};
@@ -83,6 +84,8 @@ pub struct Ingested {
     pub publications: Vec<Publication>,
     /// The message itself, when it is in time and the MQTT uplink relays its kind.
     pub relayed: Option<Relayed>,
+    /// The verdict on its signature ([`Verdict::label`]), when it was secured and checked.
+    pub signature: Option<&'static str>,
 }
 
 /// A received message as the MQTT uplink relays it.
@@ -123,8 +126,10 @@ pub struct Pipeline {
     associator: Associator,
     /// Evidence about each sender, and the suspects.
     senders: Senders,
-    /// Rate of the WARN lines for malformed datagrams.
+    /// Rate of the WARN lines for malformed datagrams and failed signatures.
     rejection_log: RateLimit,
+    /// The signature checks, unless `[security] policy = "off"`.
+    verifier: Option<Verifier>,
     accounting: Accounting,
     next_step_ms: Option<f64>,
     clock_unix_ns: Option<i128>,
@@ -151,6 +156,7 @@ impl Pipeline {
             None => None,
         };
         let mut pipeline = Self {
+            verifier: verifier_for(&settings.security),
             settings,
             fixed_pose: config.ego.fixed_pose,
             frame,
@@ -185,6 +191,9 @@ impl Pipeline {
             return Err("the inputs changed: restart the daemon to rebind sockets".into());
         }
         self.senders.set_settings(settings.suspects);
+        if settings.security != self.settings.security {
+            self.verifier = verifier_for(&settings.security);
+        }
         let old = std::mem::replace(&mut self.settings, settings);
         self.fixed_pose = config.ego.fixed_pose;
         if self.settings.pose_source == PoseSource::Fixed {
@@ -313,9 +322,8 @@ impl Pipeline {
     /// Takes one datagram through the pipeline: its outcome is counted and returned with the
     /// publications that fell due before it (see [`Arrival`] for its clock).
     pub fn ingest(&mut self, arrival: &Arrival<'_>) -> Ingested {
-        let mut publications = Vec::new();
-        let mut relayed = None;
-        let outcome = self.process(arrival, &mut publications, &mut relayed);
+        let mut effects = Effects::default();
+        let outcome = self.process(arrival, &mut effects);
         if !matches!(outcome, Outcome::Decoded(_)) {
             debug!(
                 input = arrival.input.map(|i| self.settings.inputs[i].name.as_str()),
@@ -329,10 +337,14 @@ impl Pipeline {
             self.warn_rejected(rejection, its_ms_from_unix_ns(arrival.received_unix_ns));
         }
         self.accounting.count(&outcome);
+        if let Some(verdict) = effects.signature {
+            self.accounting.count_signature(verdict);
+        }
         Ingested {
             outcome,
-            publications,
-            relayed,
+            publications: effects.publications,
+            relayed: effects.relayed,
+            signature: effects.signature,
         }
     }
 
@@ -343,6 +355,46 @@ impl Pipeline {
         let now_ms = self.clock_unix_ns.map_or(0.0, its_ms_from_unix_ns);
         self.warn_rejected(&rejection, now_ms);
         self.accounting.count(&Outcome::Rejected(rejection));
+    }
+
+    /// Checks a secured datagram's signature (unless the policy is off), noting the verdict
+    /// in `effects`; a failed or unknown one gets a rate-limited WARN line, and is to be
+    /// dropped (the reason returned) under policy `enforce`.
+    fn check_signature(
+        &mut self,
+        datagram: &Datagram<'_>,
+        now_ms: f64,
+        effects: &mut Effects,
+    ) -> Option<DropReason> {
+        let (verifier, envelope) = (self.verifier.as_mut()?, datagram.secured_envelope?);
+        let verdict = verifier.verify(envelope);
+        let label = verdict.label();
+        effects.signature = Some(label);
+        if matches!(verdict, Verdict::Unsigned | Verdict::Verified { .. }) {
+            return None;
+        }
+        let enforce = self.settings.security.policy == SignaturePolicy::Enforce;
+        if let Some(since) = self
+            .rejection_log
+            .allow(&format!("signature/{label}"), now_ms)
+        {
+            let signer = match &verdict {
+                Verdict::SignerUnknown { signer } => hex::encode(signer),
+                _ => String::new(),
+            };
+            warn!(
+                verdict = label,
+                detail = %match &verdict {
+                    Verdict::Failed(failure) => failure.to_string(),
+                    _ => "no certificate known for the signer".to_owned(),
+                },
+                signer = signer.as_str(),
+                dropped = enforce,
+                since_last_line = since,
+                "secured packet's signature not verified"
+            );
+        }
+        enforce.then_some(DropReason::Signature(label))
     }
 
     /// A WARN line for a malformed datagram: at most one per kind of rejection every ten
@@ -359,12 +411,7 @@ impl Pipeline {
         }
     }
 
-    fn process(
-        &mut self,
-        arrival: &Arrival<'_>,
-        publications: &mut Vec<Publication>,
-        relayed: &mut Option<Relayed>,
-    ) -> Outcome {
+    fn process(&mut self, arrival: &Arrival<'_>, effects: &mut Effects) -> Outcome {
         if let (Some(i), Some(source)) = (arrival.input, arrival.source) {
             if let Some(allow) = &self.settings.inputs[i].allow {
                 if !allow.contains(&source.ip()) {
@@ -383,11 +430,14 @@ impl Pipeline {
         });
         let now_ms = its_ms_from_unix_ns(received_unix_ns);
         if let Some(c2p::Repr::Nav { nav, .. }) = &datagram.layers.c2p {
-            publications.extend(self.advance(received_unix_ns));
+            effects.publications.extend(self.advance(received_unix_ns));
             if self.settings.pose_source != PoseSource::Nav {
                 return Outcome::Dropped(DropReason::NavNotPoseSource);
             }
             return self.on_nav(nav, now_ms);
+        }
+        if let Some(dropped) = self.check_signature(&datagram, now_ms, effects) {
+            return Outcome::Dropped(dropped);
         }
         let Some(pdu) = datagram.pdu else {
             return Outcome::Dropped(DropReason::NoFacilitiesPdu);
@@ -401,7 +451,7 @@ impl Pipeline {
             Ok(m) => m,
             Err(e) => return Outcome::Rejected(Rejection::from(&e)),
         };
-        publications.extend(self.advance(received_unix_ns));
+        effects.publications.extend(self.advance(received_unix_ns));
         let kind = Decoded::Message(message.message_type());
         let view = view(&message);
         let generated_ms = match view.time {
@@ -425,7 +475,7 @@ impl Pipeline {
         };
         if self.settings.relay.includes(message.message_type()) {
             let position = &view.reference_position;
-            *relayed = Some(Relayed {
+            effects.relayed = Some(Relayed {
                 station_id: view.station_id,
                 generated_its_ms: generated_ms,
                 position_deg: position.latitude_deg.zip(position.longitude_deg),
@@ -435,6 +485,19 @@ impl Pipeline {
         }
         outcome
     }
+}
+
+/// What taking one datagram does besides its outcome.
+#[derive(Debug, Default)]
+struct Effects {
+    publications: Vec<Publication>,
+    relayed: Option<Relayed>,
+    signature: Option<&'static str>,
+}
+
+/// The verifier `[security]` asks for, if any.
+fn verifier_for(security: &Security) -> Option<Verifier> {
+    (security.policy != SignaturePolicy::Off).then(|| Verifier::new(security.certificates as usize))
 }
 
 /// The first step time after `now_ms`: the next multiple of the publish period.

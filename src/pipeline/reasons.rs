@@ -104,6 +104,9 @@ pub enum DropReason {
     NoObjectId,
     /// The track table did not take the measurement, by [`NotTracked::as_str`].
     Track(&'static str),
+    /// `[security] policy = "enforce"` and the signature failed or its signer is unknown,
+    /// by the verdict's label.
+    Signature(&'static str),
 }
 
 impl DropReason {
@@ -130,6 +133,7 @@ impl DropReason {
             }
             Frames(kind) => return Cow::Owned(format!("frames/{kind}")),
             Track(why) => return Cow::Owned(format!("track/{why}")),
+            Signature(verdict) => return Cow::Owned(format!("signature/{verdict}")),
         })
     }
 

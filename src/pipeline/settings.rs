@@ -10,7 +10,7 @@ use v2xgw_estimator::{Gain, MotionBounds, TrackConfig};
 use v2xgw_frames::{BoundsConfig, SenderConventions, StationType};
 
 use super::senders::SuspectSettings;
-use crate::config::{Config, PoseSource};
+use crate::config::{Config, PoseSource, Security};
 
 /// How often fused objects are published, ms of the receive clock.
 pub const PUBLISH_PERIOD_MS: f64 = 100.0;
@@ -69,6 +69,8 @@ pub struct Settings {
     pub downlink: Option<DownlinkSettings>,
     /// Which received messages are handed on for the MQTT uplink to relay.
     pub relay: Relay,
+    /// Signature checks of secured packets.
+    pub security: Security,
 }
 
 /// Which kinds of received message the MQTT uplink relays (`[outputs.mqtt] publish`).
@@ -230,6 +232,7 @@ impl Settings {
         Ok(Self {
             downlink,
             relay,
+            security: config.security,
             inputs,
             bounds,
             conventions,

@@ -51,7 +51,7 @@ impl Signer {
 }
 
 /// The certificates learnt, at most `capacity`; the oldest learnt goes first.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct CertificateCache {
     capacity: usize,
     signers: HashMap<HashedId8, Signer>,

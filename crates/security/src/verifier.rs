@@ -74,7 +74,7 @@ impl Failure {
 }
 
 /// Verifies secured packets, learning the certificates they carry.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Verifier {
     certificates: CertificateCache,
 }
