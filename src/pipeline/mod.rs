@@ -20,6 +20,7 @@ mod capture;
 pub mod classes;
 pub mod clock;
 mod cpm;
+mod duplicates;
 mod ego;
 mod nav;
 pub mod publish;
@@ -35,6 +36,7 @@ pub mod tracks;
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
 
+use duplicates::Duplicates;
 use rate_limit::RateLimit;
 use tracing::{debug, warn};
 use v2xgw_codec::link::{c2p, parse_datagram, Datagram, Framing};
@@ -130,6 +132,8 @@ pub struct Pipeline {
     rejection_log: RateLimit,
     /// The signature checks, unless `[security] policy = "off"`.
     verifier: Option<Verifier>,
+    /// The PDUs seen lately, to drop a second copy.
+    duplicates: Duplicates,
     accounting: Accounting,
     next_step_ms: Option<f64>,
     clock_unix_ns: Option<i128>,
@@ -157,6 +161,9 @@ impl Pipeline {
         };
         let mut pipeline = Self {
             verifier: verifier_for(&settings.security),
+            duplicates: Duplicates::new(
+                settings.stale_after_ms + settings.future_tolerance_ms as f64,
+            ),
             settings,
             fixed_pose: config.ego.fixed_pose,
             frame,
@@ -465,6 +472,12 @@ impl Pipeline {
         }
         if now_ms - generated_ms > self.settings.stale_after_ms {
             return Outcome::Dropped(DropReason::Stale);
+        }
+        if self
+            .duplicates
+            .repeated(view.station_id, pdu, generated_ms, now_ms)
+        {
+            return Outcome::Dropped(DropReason::Duplicate);
         }
         let outcome = match message {
             ItsMessage::Denm(_) => Outcome::Decoded(kind),

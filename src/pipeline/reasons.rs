@@ -88,6 +88,8 @@ pub enum DropReason {
     Future,
     /// Generated longer ago than `stale_after_ms`.
     Stale,
+    /// The same PDU from the same station, received again.
+    Duplicate,
     /// No frame origin yet (it is the ego's first fix).
     NoOriginYet,
     /// The sender's reference position is unavailable.
@@ -122,6 +124,7 @@ impl DropReason {
             NoFacilitiesPdu => "no_facilities_pdu",
             Future => "future",
             Stale => "stale",
+            Duplicate => "duplicate",
             NoOriginYet => "no_origin_yet",
             PositionUnavailable => "position_unavailable",
             PositionInvalid => "position_invalid",
