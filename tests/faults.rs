@@ -1,14 +1,18 @@
 //! Faults of the stream the OBU delivers, replayed: every datagram twice (a radio hearing a
-//! packet twice, an OBU forwarding it twice), and datagrams out of order. The copies are
-//! counted and change nothing; reordered datagrams still give sets that hold the truth.
+//! packet twice, an OBU forwarding it twice), datagrams out of order, a sender changing its
+//! pseudonym. The copies are counted and change nothing; reordered datagrams still give sets
+//! that hold the truth; the old pseudonym's tracks end with the track timeout.
 
 mod common;
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use common::truth_check::check_replay;
-use common::{capture_datagrams, replay, v2xgw};
+use common::{capture_datagrams, fused_objects, replay, v2xgw};
+use serde_json::Value;
 use v2xgw_codec::link::capture::{udp_frame, write_pcap, LINKTYPE_ETHERNET};
+use v2xgw_codec::link::{parse_datagram, Framing};
 
 const CAPTURE: &str = "fixtures/scenario/occluded_crossing.pcap";
 const TRUTH: &str = "fixtures/scenario/occluded_crossing.truth.ndjson";
@@ -101,4 +105,65 @@ fn datagrams_out_of_order_still_give_sets_that_hold_the_truth() {
         "{} objects checked after reordering; objects not used {dropped}",
         checked.checked
     );
+}
+
+/// Station 1003 (a car sending CAMs and CPMs) changes pseudonym to 9003 at 4 s, as an
+/// anonymity scheme would: its messages carry the new station id from then on.
+#[test]
+fn a_pseudonym_change_leaves_no_ghost_beyond_the_track_timeout() {
+    const CHANGE_S: f64 = 4.0;
+    const TIMEOUT_S: f64 = 2.0; // config/v2xgw.toml [tracking] timeout_s
+    let dir = scratch("pseudonym");
+    let mut datagrams = capture_datagrams(CAPTURE);
+    let start = datagrams[0].0;
+    for (time, datagram) in &mut datagrams {
+        let Ok(parsed) = parse_datagram(Framing::C2p, datagram) else {
+            continue;
+        };
+        let Some(at) = parsed.pdu_offset else {
+            continue;
+        };
+        // The ItsPduHeader's stationId: bytes 2..6 of the PDU (UPER, byte-aligned).
+        let station = &mut datagram[at + 2..at + 6];
+        let after_change = (*time - start) as f64 / 1e9 >= CHANGE_S;
+        if after_change && station == 1003u32.to_be_bytes() {
+            station.copy_from_slice(&9003u32.to_be_bytes());
+        }
+    }
+    let capture = capture_of(&dir, &datagrams);
+    let changed = v2xgw(&["replay", &capture, "--config", CONFIG, "--ndjson", "-"]);
+    let clean = replay(CAPTURE, CONFIG);
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(changed.status.success(), "{}", changed.stderr);
+    let steps = |ndjson: &str| -> BTreeMap<u64, Vec<Value>> {
+        let mut steps: BTreeMap<u64, Vec<Value>> = BTreeMap::new();
+        for object in fused_objects(ndjson) {
+            let time = object["time_its_ms"].as_f64().expect("time") as u64;
+            steps.entry(time).or_default().push(object);
+        }
+        steps
+    };
+    let (clean, changed) = (steps(&clean.stdout), steps(&changed.stdout));
+    let first = *clean.keys().next().expect("a step");
+    let settled = first + ((CHANGE_S + TIMEOUT_S) * 1000.0) as u64 + 100;
+    let mut checked = 0;
+    for (time, objects) in changed.range(settled..) {
+        let stations: Vec<u64> = objects
+            .iter()
+            .flat_map(|o| o["sources"].as_array().expect("sources").clone())
+            .map(|s| s["station_id"].as_u64().expect("station id"))
+            .collect();
+        assert!(
+            !stations.contains(&1003),
+            "a ghost of 1003 at {time}: {stations:?}"
+        );
+        assert!(stations.contains(&9003), "9003 at {time}: {stations:?}");
+        assert_eq!(
+            objects.len(),
+            clean.get(time).map_or(0, Vec::len),
+            "road users at {time}"
+        );
+        checked += 1;
+    }
+    assert!(checked > 10, "{checked} steps after the timeout");
 }
