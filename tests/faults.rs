@@ -1,7 +1,9 @@
 //! Faults of the stream the OBU delivers, replayed: every datagram twice (a radio hearing a
 //! packet twice, an OBU forwarding it twice), datagrams out of order, a sender changing its
-//! pseudonym. The copies are counted and change nothing; reordered datagrams still give sets
-//! that hold the truth; the old pseudonym's tracks end with the track timeout.
+//! pseudonym, an OBU outage, a sender's clock jumping. The copies are counted and change
+//! nothing; reordered datagrams still give sets that hold the truth; the old pseudonym's
+//! tracks end with the track timeout, as every track does in an outage; messages of a clock
+//! that jumped are dropped as from the future or stale, and counted.
 
 mod common;
 
@@ -135,15 +137,7 @@ fn a_pseudonym_change_leaves_no_ghost_beyond_the_track_timeout() {
     let clean = replay(CAPTURE, CONFIG);
     std::fs::remove_dir_all(&dir).ok();
     assert!(changed.status.success(), "{}", changed.stderr);
-    let steps = |ndjson: &str| -> BTreeMap<u64, Vec<Value>> {
-        let mut steps: BTreeMap<u64, Vec<Value>> = BTreeMap::new();
-        for object in fused_objects(ndjson) {
-            let time = object["time_its_ms"].as_f64().expect("time") as u64;
-            steps.entry(time).or_default().push(object);
-        }
-        steps
-    };
-    let (clean, changed) = (steps(&clean.stdout), steps(&changed.stdout));
+    let (clean, changed) = (by_step(&clean.stdout), by_step(&changed.stdout));
     let first = *clean.keys().next().expect("a step");
     let settled = first + ((CHANGE_S + TIMEOUT_S) * 1000.0) as u64 + 100;
     let mut checked = 0;
@@ -166,4 +160,117 @@ fn a_pseudonym_change_leaves_no_ghost_beyond_the_track_timeout() {
         checked += 1;
     }
     assert!(checked > 10, "{checked} steps after the timeout");
+}
+
+/// The published objects of a replay's NDJSON, by step time (TimestampIts ms).
+fn by_step(ndjson: &str) -> BTreeMap<u64, Vec<Value>> {
+    let mut steps: BTreeMap<u64, Vec<Value>> = BTreeMap::new();
+    for object in fused_objects(ndjson) {
+        let time = object["time_its_ms"].as_f64().expect("time") as u64;
+        steps.entry(time).or_default().push(object);
+    }
+    steps
+}
+
+/// The OBU delivers nothing from 3 s to 7 s (it restarted): the tracks age out in the
+/// gap (no source of a published object is older than the track timeout), and after it the
+/// same road users as in the clean replay are published again.
+#[test]
+fn an_obu_outage_ages_the_tracks_out_and_the_road_users_come_back() {
+    let dir = scratch("outage");
+    let datagrams = capture_datagrams(CAPTURE);
+    let start = datagrams[0].0;
+    let at_s = |time: u128| (time - start) as f64 / 1e9;
+    let kept: Vec<(u128, Vec<u8>)> = datagrams
+        .iter()
+        .filter(|(time, _)| !(3.0..7.0).contains(&at_s(*time)))
+        .cloned()
+        .collect();
+    let capture = capture_of(&dir, &kept);
+    let outage = v2xgw(&["replay", &capture, "--config", CONFIG, "--ndjson", "-"]);
+    let clean = replay(CAPTURE, CONFIG);
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(outage.status.success(), "{}", outage.stderr);
+    let (clean, outage) = (by_step(&clean.stdout), by_step(&outage.stdout));
+    for (time, objects) in &outage {
+        for source in objects
+            .iter()
+            .flat_map(|o| o["sources"].as_array().expect("sources"))
+        {
+            let age_ms = source["age_ms"].as_f64().expect("age");
+            assert!(
+                age_ms <= 2_000.0 + 100.0,
+                "at {time}: a source {age_ms} ms old: {source}"
+            );
+        }
+    }
+    let first = *clean.keys().next().expect("a step");
+    let back = first + 8_000;
+    let mut compared = 0;
+    for (time, objects) in outage.range(back..) {
+        assert_eq!(
+            objects.len(),
+            clean.get(time).map_or(0, Vec::len),
+            "road users at {time}, a second after the OBU came back"
+        );
+        compared += 1;
+    }
+    assert!(compared > 5, "{compared} steps after the outage");
+    let gap: usize = outage
+        .range(first + 5_200..first + 7_000)
+        .map(|(_, objects)| objects.len())
+        .sum();
+    println!("{gap} objects published in the gap after the tracks timed out");
+}
+
+/// Station 1002's clock jumps 2 s ahead from 3 s to 5 s, and 1 s behind from 6 s to 7 s (its
+/// CAMs' generationDeltaTime moved by as much): those CAMs are dropped and counted, and no
+/// other datagram is. Both jumps end as `stale`: a CAM's time is the generation time modulo
+/// 65.536 s, read as the latest such time not beyond the future tolerance, so 2 s ahead is
+/// 63.5 s old (only a message with an absolute time, a CPM v2's or a DENM's, can be dropped
+/// as `future`).
+#[test]
+fn a_sender_s_clock_jumps_are_dropped_as_future_and_stale() {
+    let dir = scratch("clock");
+    let mut datagrams = capture_datagrams(CAPTURE);
+    let start = datagrams[0].0;
+    let (mut ahead, mut behind) = (0u64, 0u64);
+    for (time, datagram) in &mut datagrams {
+        let Ok(parsed) = parse_datagram(Framing::C2p, datagram) else {
+            continue;
+        };
+        let Some(at) = parsed.pdu_offset else {
+            continue;
+        };
+        // A CAM (messageID 2) of station 1002; its generationDeltaTime is the 16 bits after
+        // the 6-byte ItsPduHeader.
+        let pdu = &mut datagram[at..];
+        if pdu[1] != 2 || pdu[2..6] != 1002u32.to_be_bytes() {
+            continue;
+        }
+        let jump_ms: i32 = match (*time - start) as f64 / 1e9 {
+            t if (3.0..5.0).contains(&t) => 2_000,
+            t if (6.0..7.0).contains(&t) => -1_000,
+            _ => continue,
+        };
+        if jump_ms > 0 {
+            ahead += 1;
+        } else {
+            behind += 1;
+        }
+        let delta = i32::from(u16::from_be_bytes([pdu[6], pdu[7]]));
+        let moved = (delta + jump_ms).rem_euclid(65_536) as u16;
+        pdu[6..8].copy_from_slice(&moved.to_be_bytes());
+    }
+    let capture = capture_of(&dir, &datagrams);
+    let jumped = v2xgw(&["replay", &capture, "--config", CONFIG]).summary();
+    let clean = replay(CAPTURE, CONFIG).summary();
+    std::fs::remove_dir_all(&dir).ok();
+    let dropped = &jumped["accounting"]["dropped"];
+    assert_eq!(jumped["balanced"], true);
+    assert!(ahead > 0 && behind > 0);
+    assert_eq!(dropped["stale"].as_u64(), Some(ahead + behind), "{dropped}");
+    assert_eq!(dropped.get("future"), None, "{dropped}");
+    let cams = |s: &Value| s["accounting"]["decoded"]["cam"].as_u64().expect("CAMs");
+    assert_eq!(cams(&jumped) + ahead + behind, cams(&clean));
 }
