@@ -118,7 +118,8 @@ fn an_unknown_key_names_the_key_suggests_the_closest_and_lists_the_allowed() {
         format!(
             "FILE:{line}:{column}: key `inputs[0].reuse_prot`: unknown key (did you mean \
              `reuse_port`?); allowed: `name`, `bind`, `framing`, `multicast_group`, \
-             `multicast_interface`, `reuse_port`, `receive_buffer_bytes`, `allow`\n"
+             `multicast_interface`, `reuse_port`, `receive_buffer_bytes`, `allow`, \
+             `station_rate_hz`\n"
         )
     );
 }

@@ -275,3 +275,69 @@ fn under_systemd_it_says_ready_pings_the_watchdog_and_says_it_is_stopping() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Station 7777 floods the input (ten copies of an RSU CPM, re-signed as its own, beside each
+/// of the scenario's datagrams, about 5,000 a second): beyond its budget (100 a second, bursts
+/// of 100) its datagrams are dropped at the input and counted as `station_rate`, the queue
+/// never fills, and every other station's datagram is decoded as without the flood.
+#[test]
+fn a_flooding_station_is_held_to_its_rate_and_the_others_are_all_heard() {
+    const COPIES: usize = 10;
+    let planner = planner_socket();
+    let planner_addr = planner.local_addr().expect("addr");
+    let _received = listen(planner);
+    let port = free_udp_port();
+    let daemon = Daemon::start(
+        "flood",
+        &format!("bind = \"127.0.0.1:{port}\""),
+        planner_addr,
+    );
+    let datagrams = datagrams();
+    let mut flood = datagrams
+        .iter()
+        .find(|d| {
+            let parsed = v2xgw_codec::link::parse_datagram(v2xgw_codec::link::Framing::C2p, d).ok();
+            // protocolVersion 2, messageId 14: a CPM v2 (the RSU's).
+            parsed
+                .and_then(|p| p.pdu)
+                .is_some_and(|pdu| pdu[..2] == [2, 14])
+        })
+        .expect("a CPM v2")
+        .clone();
+    let at = v2xgw_codec::link::parse_datagram(v2xgw_codec::link::Framing::C2p, &flood)
+        .expect("parses")
+        .pdu_offset
+        .expect("a PDU");
+    flood[at + 2..at + 6].copy_from_slice(&7777u32.to_be_bytes());
+    let sender = UdpSocket::bind("127.0.0.1:0").expect("sender");
+    for datagram in &datagrams {
+        sender.send_to(datagram, ("127.0.0.1", port)).expect("send");
+        for _ in 0..COPIES {
+            sender.send_to(&flood, ("127.0.0.1", port)).expect("send");
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let sent = datagrams.len() * (COPIES + 1);
+    let status = daemon.wait_for(
+        |s| s["received"] == sent as u64 && s["balanced"] == true,
+        "every datagram to be accounted for",
+    );
+    daemon.stop();
+    let dropped = &status["dropped_by_reason"];
+    assert_eq!(dropped.get("queue_full"), None, "{status}");
+    let limited = dropped["station_rate"]
+        .as_u64()
+        .expect("station_rate drops");
+    let flooded = (datagrams.len() * COPIES) as u64;
+    // 100 at once, then 100 a second over the 1.4 s or more the sending takes.
+    assert!(
+        flooded - 400 <= limited && limited <= flooded - 100,
+        "{limited} of {flooded} dropped: {status}"
+    );
+    // The other stations' CAMs and CPMs v1 all decoded (7777's copies are CPMs v2).
+    let decoded = &status["decoded_by_type"];
+    assert_eq!(decoded["cam"], 300, "{status}");
+    assert_eq!(decoded["cpm_v1"], 200, "{status}");
+    assert!(decoded["cpm_v2"].as_u64() >= Some(100), "{status}");
+    println!("{limited} of {flooded} flooding datagrams dropped at the input; {status}");
+}

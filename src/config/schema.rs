@@ -165,6 +165,10 @@ pub struct Input {
     pub receive_buffer_bytes: Option<u64>,
     /// Source IP addresses accepted; absent: any source.
     pub allow: Option<Vec<String>>,
+    /// Datagrams a second each station (by the stationID of its messages) may send here
+    /// (1..=100000), in bursts of a second's worth; more are dropped and counted.
+    #[serde(default = "default_station_rate_hz")]
+    pub station_rate_hz: u64,
 }
 
 /// One of [`Framing::OVER_UDP`], by its name. Any other name, a capture-only framing's too,
@@ -286,6 +290,10 @@ fn default_downlink_station_type() -> String {
 
 fn default_mqtt_publish() -> Vec<String> {
     vec!["fused".to_owned()]
+}
+
+fn default_station_rate_hz() -> u64 {
+    100
 }
 
 fn default_cam_format() -> String {

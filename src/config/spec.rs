@@ -395,6 +395,14 @@ pub const KEYS: &[KeySpec] = &[
         "kernel receive buffer SO_RCVBUF, bytes",
     ),
     key(
+        "inputs[].station_rate_hz",
+        Kind::Integer {
+            min: 1,
+            max: 100_000,
+        },
+        "datagrams a second each station may send to this input",
+    ),
+    key(
         "inputs[].allow",
         Kind::TextList("an array of IPv4 or IPv6 addresses, e.g. [\"192.168.20.2\"]"),
         "source addresses accepted",

@@ -43,6 +43,7 @@ fn every_key() -> String {
             "altitude_m = 30.0\nfirst_fix = false\n\n",
         ),
         ("# allow = [", "allow = ["),
+        ("# station_rate_hz = ", "station_rate_hz = "),
         ("# multicast_group = ", "multicast_group = "),
         ("# multicast_interface = ", "multicast_interface = "),
         ("# rotate_bytes = ", "rotate_bytes = "),

@@ -247,6 +247,7 @@ fn inputs(c: &mut Checker, path: &KeyPath, inputs: &[Input]) {
             }
         }
         multicast(c, &path, input, bind);
+        c.integer(path.key("station_rate_hz"), input.station_rate_hz);
         if let Some(bytes) = input.receive_buffer_bytes {
             c.integer(path.key("receive_buffer_bytes"), bytes);
         }

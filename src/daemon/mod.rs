@@ -9,6 +9,7 @@
 
 pub mod metrics;
 mod socket;
+mod station_rate;
 mod supervisor;
 mod worker;
 
@@ -22,9 +23,12 @@ use tracing::{info, warn};
 
 use crate::config::Config;
 use crate::pipeline::accounting::Outcome;
+use crate::pipeline::rate_limit::RateLimit;
 use crate::pipeline::reasons::DropReason;
 use crate::pipeline::remote::DownlinkRejection;
 use crate::pipeline::Pipeline;
+use station_rate::StationRate;
+use v2xgw_codec::link::Framing;
 use worker::{Event, Outputs};
 
 /// Datagrams the queue holds between the sockets and the pipeline thread.
@@ -32,6 +36,8 @@ const QUEUE_CAPACITY: usize = 8192;
 
 /// Largest UDP payload read.
 const MAX_DATAGRAM: usize = 65_536;
+/// At most one WARN line per drop reason and input this often, ms.
+const DROP_LOG_PERIOD_MS: f64 = 1_000.0;
 
 /// Runs the daemon until SIGINT or SIGTERM; `config_path` is re-read on SIGHUP.
 pub fn run(config_path: &Path, config: Config) -> anyhow::Result<()> {
@@ -74,8 +80,12 @@ async fn serve(config_path: &Path, config: Config) -> anyhow::Result<()> {
         bound_ports.push((input.name.clone(), bound.port()));
         receivers.push(tokio::spawn(receive(
             socket,
-            index,
-            input.name.clone(),
+            Receiver {
+                input: index,
+                name: input.name.clone(),
+                framing: input.framing,
+                station_rate_hz: input.station_rate_hz as f64,
+            },
             events.clone(),
         )));
     }
@@ -117,14 +127,32 @@ async fn serve(config_path: &Path, config: Config) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Reads datagrams from one socket into the queue until aborted.
-async fn receive(
-    socket: tokio::net::UdpSocket,
+/// What a receive task needs to know of its input.
+struct Receiver {
+    /// The input's index in the configuration.
     input: usize,
+    /// Its name, in metrics and logs.
     name: String,
-    events: SyncSender<Event>,
-) {
+    /// What its datagrams hold, to find the sender's station id.
+    framing: Framing,
+    /// The datagrams a second each station may send ([`station_rate::StationRate`]).
+    station_rate_hz: f64,
+}
+
+/// Reads datagrams from one socket into the queue until aborted, holding each station to its
+/// rate. What it drops (over a station's rate, or the queue full) is counted, and logged at
+/// most once a second per reason with how many were held back.
+async fn receive(socket: tokio::net::UdpSocket, receiver: Receiver, events: SyncSender<Event>) {
+    let Receiver {
+        input,
+        name,
+        framing,
+        station_rate_hz,
+    } = receiver;
     let mut buffer = vec![0u8; MAX_DATAGRAM];
+    let start = Instant::now();
+    let mut station_rate = StationRate::new(station_rate_hz, start);
+    let mut log = RateLimit::new(DROP_LOG_PERIOD_MS);
     loop {
         let (len, source) = match socket.recv_from(&mut buffer).await {
             Ok(received) => received,
@@ -138,6 +166,22 @@ async fn receive(
             .duration_since(UNIX_EPOCH)
             .map_or(0, |d| d.as_nanos() as i128);
         metrics::received(&name);
+        let since_start_ms = received.duration_since(start).as_secs_f64() * 1e3;
+        if let Some(station) = station_rate::station_of(framing, &buffer[..len]) {
+            if !station_rate.allow(station, received) {
+                metrics::outcome(&Outcome::Dropped(DropReason::StationRate));
+                if let Some(held) = log.allow("station_rate", since_start_ms) {
+                    warn!(
+                        input = name.as_str(),
+                        station,
+                        rate_hz = station_rate_hz,
+                        since_last_line = held,
+                        "station over its rate: datagram dropped"
+                    );
+                }
+                continue;
+            }
+        }
         let event = Event::Datagram {
             input,
             source,
@@ -149,7 +193,13 @@ async fn receive(
             Ok(()) => {}
             Err(TrySendError::Full(_)) => {
                 metrics::outcome(&Outcome::Dropped(DropReason::QueueFull));
-                warn!(input = name.as_str(), "queue full: datagram dropped");
+                if let Some(held) = log.allow("queue_full", since_start_ms) {
+                    warn!(
+                        input = name.as_str(),
+                        since_last_line = held,
+                        "queue full: datagram dropped"
+                    );
+                }
             }
             Err(TrySendError::Disconnected(_)) => return,
         }

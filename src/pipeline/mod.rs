@@ -24,7 +24,7 @@ mod duplicates;
 mod ego;
 mod nav;
 pub mod publish;
-mod rate_limit;
+pub(crate) mod rate_limit;
 mod readings;
 pub mod reasons;
 pub mod remote;

@@ -74,6 +74,8 @@ pub enum DropReason {
     SourceNotAllowed,
     /// The daemon's event queue was full.
     QueueFull,
+    /// The sending station was over its input's `station_rate_hz`.
+    StationRate,
     /// A NAV record, but the ego pose comes from elsewhere.
     NavNotPoseSource,
     /// The ego's own CAM, but the ego pose comes from elsewhere.
@@ -118,6 +120,7 @@ impl DropReason {
         Cow::Borrowed(match self {
             SourceNotAllowed => "source_not_allowed",
             QueueFull => "queue_full",
+            StationRate => "station_rate",
             NavNotPoseSource => "nav_not_pose_source",
             EgoCamNotPoseSource => "ego_cam_not_pose_source",
             NavFixInvalid => "nav_fix_invalid",
