@@ -289,7 +289,7 @@ fn a_flooding_station_is_held_to_its_rate_and_the_others_are_all_heard() {
     let port = free_udp_port();
     let daemon = Daemon::start(
         "flood",
-        &format!("bind = \"127.0.0.1:{port}\""),
+        &format!("bind = \"127.0.0.1:{port}\"\nstation_rate_hz = 100"),
         planner_addr,
     );
     let datagrams = datagrams();

@@ -55,7 +55,9 @@ impl Drop for Daemon {
 
 impl Daemon {
     /// Starts `v2xgw run` with the example config, its input bound as `input` (a TOML
-    /// fragment replacing the `bind = ...` line), publishing to `planner`.
+    /// fragment replacing the `bind = ...` line), publishing to `planner`. The tests send a
+    /// capture's 10 s in milliseconds, so each station's rate is not limited unless `input`
+    /// sets `station_rate_hz`.
     pub fn start(name: &str, input: &str, planner: SocketAddr) -> Daemon {
         Self::start_with(name, input, planner, "")
     }
@@ -77,8 +79,13 @@ impl Daemon {
         std::fs::create_dir_all(&dir).expect("temp dir");
         let metrics = format!("127.0.0.1:{}", free_tcp_port());
         let text = std::fs::read_to_string(repo(CONFIG)).expect("config");
+        let input = if input.contains("station_rate_hz") {
+            input.to_owned()
+        } else {
+            format!("{input}\nstation_rate_hz = 100000")
+        };
         let text = text
-            .replace("bind = \"0.0.0.0:7943\"", input)
+            .replace("bind = \"0.0.0.0:7943\"", &input)
             .replace(
                 "listen = \"127.0.0.1:9187\"",
                 &format!("listen = \"{metrics}\""),
