@@ -12,7 +12,7 @@ use std::path::PathBuf;
 
 use serde_json::{json, Value};
 use v2xgw_codec::its_client::{to_its_client, Unsupported};
-use v2xgw_codec::{decode, json as jer, ItsMessage};
+use v2xgw_codec::{decode, decode_prefix, json as jer, ItsMessage};
 
 /// Where v2xgw's output is known to differ from a schema (the codec's `its_client` modules
 /// say why): these schema nodes are replaced before validating.
@@ -197,10 +197,10 @@ fn messages() -> Vec<(String, ItsMessage)> {
         "ms-van3t_sample_trace.extracted-uper.tsv",
         "boslx-scapy-etsi-its_CAM_Recording.extracted-uper.tsv",
     ] {
+        // A row's bytes run to the end of the frame (a signed packet's trailer included).
         for row in common::tsv_rows(tsv).unwrap_or_default() {
-            if let Ok(message) = decode(&row.bytes) {
-                messages.push((format!("{tsv} frame {}", row.frame), message));
-            }
+            let (message, _) = decode_prefix(&row.bytes, None).expect("a real message decodes");
+            messages.push((format!("{tsv} frame {}", row.frame), message));
         }
     }
     messages
