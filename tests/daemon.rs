@@ -13,7 +13,7 @@ use common::daemon::{
     assert_matches_replay, datagrams, feed, free_udp_port, listen, planner_objects, planner_socket,
     Daemon,
 };
-use common::{bad_datagrams, capture_datagrams, interleave, repo, Slot};
+use common::{bad_datagrams, capture_datagrams, interleave, pdu_offset, repo, Slot};
 
 fn assert_accounted(status: &Value, sent: usize) {
     assert_eq!(status["received"], sent as u64, "{status}");
@@ -295,19 +295,11 @@ fn a_flooding_station_is_held_to_its_rate_and_the_others_are_all_heard() {
     let datagrams = datagrams();
     let mut flood = datagrams
         .iter()
-        .find(|d| {
-            let parsed = v2xgw_codec::link::parse_datagram(v2xgw_codec::link::Framing::C2p, d).ok();
-            // protocolVersion 2, messageId 14: a CPM v2 (the RSU's).
-            parsed
-                .and_then(|p| p.pdu)
-                .is_some_and(|pdu| pdu[..2] == [2, 14])
-        })
+        // protocolVersion 2, messageId 14: a CPM v2 (the RSU's).
+        .find(|d| pdu_offset(d).is_some_and(|at| d[at..at + 2] == [2, 14]))
         .expect("a CPM v2")
         .clone();
-    let at = v2xgw_codec::link::parse_datagram(v2xgw_codec::link::Framing::C2p, &flood)
-        .expect("parses")
-        .pdu_offset
-        .expect("a PDU");
+    let at = pdu_offset(&flood).expect("a PDU");
     flood[at + 2..at + 6].copy_from_slice(&7777u32.to_be_bytes());
     let sender = UdpSocket::bind("127.0.0.1:0").expect("sender");
     for datagram in &datagrams {

@@ -11,10 +11,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use common::truth_check::check_replay;
-use common::{capture_datagrams, fused_objects, replay, v2xgw};
+use common::{capture_datagrams, fused_objects, pdu_offset, replay, v2xgw};
 use serde_json::Value;
 use v2xgw_codec::link::capture::{udp_frame, write_pcap, LINKTYPE_ETHERNET};
-use v2xgw_codec::link::{parse_datagram, Framing};
 
 const CAPTURE: &str = "fixtures/scenario/occluded_crossing.pcap";
 const TRUTH: &str = "fixtures/scenario/occluded_crossing.truth.ndjson";
@@ -119,10 +118,7 @@ fn a_pseudonym_change_leaves_no_ghost_beyond_the_track_timeout() {
     let mut datagrams = capture_datagrams(CAPTURE);
     let start = datagrams[0].0;
     for (time, datagram) in &mut datagrams {
-        let Ok(parsed) = parse_datagram(Framing::C2p, datagram) else {
-            continue;
-        };
-        let Some(at) = parsed.pdu_offset else {
+        let Some(at) = pdu_offset(datagram) else {
             continue;
         };
         // The ItsPduHeader's stationId: bytes 2..6 of the PDU (UPER, byte-aligned).
@@ -236,10 +232,7 @@ fn a_sender_s_clock_jumps_are_dropped_as_future_and_stale() {
     let start = datagrams[0].0;
     let (mut ahead, mut behind) = (0u64, 0u64);
     for (time, datagram) in &mut datagrams {
-        let Ok(parsed) = parse_datagram(Framing::C2p, datagram) else {
-            continue;
-        };
-        let Some(at) = parsed.pdu_offset else {
+        let Some(at) = pdu_offset(datagram) else {
             continue;
         };
         // A CAM (messageID 2) of station 1002; its generationDeltaTime is the 16 bits after

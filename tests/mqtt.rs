@@ -21,7 +21,7 @@ use common::daemon::{
     Daemon,
 };
 use common::repo;
-use v2xgw_codec::its_client::to_its_client;
+use v2xgw_codec::its_client::{self, to_its_client};
 use v2xgw_codec::link::{parse_datagram, Framing};
 use v2xgw_codec::view::{view, GenerationTime};
 use v2xgw_codec::{decode_with_port, ItsMessage};
@@ -240,7 +240,7 @@ fn check_relayed(relayed: &Subscriber, datagrams: &[Vec<u8>], message_type: &str
             let parsed = parse_datagram(Framing::C2p, d).expect("a capture datagram");
             let pdu = parsed.pdu?.to_vec();
             let message = decode_with_port(&pdu, parsed.btp_port()).ok()?;
-            (its_client_type(&message) == message_type).then_some((pdu, message))
+            (its_client::message_type(&message) == message_type).then_some((pdu, message))
         })
         .collect();
     let (sent, left_out): (Vec<_>, Vec<_>) = of_type
@@ -313,15 +313,6 @@ fn check_relayed(relayed: &Subscriber, datagrams: &[Vec<u8>], message_type: &str
         left_out.len()
     );
     left_out.len()
-}
-
-/// The its-client `message_type` of `message`.
-fn its_client_type(message: &ItsMessage) -> &'static str {
-    match message {
-        ItsMessage::Cam(_) => "cam",
-        ItsMessage::CpmV1(_) | ItsMessage::CpmV2(_) => "cpm",
-        ItsMessage::Denm(_) => "denm",
-    }
 }
 
 #[test]

@@ -149,6 +149,11 @@ pub fn truth_steps(path: &str) -> Vec<TruthStep> {
     read_ndjson(std::io::BufReader::new(file)).expect("truth lines")
 }
 
+/// Where the facilities PDU of a C2P `datagram` starts, if it parses and carries one.
+pub fn pdu_offset(datagram: &[u8]) -> Option<usize> {
+    parse_datagram(Framing::C2p, datagram).ok()?.pdu_offset
+}
+
 /// Malformed versions of a C2P `datagram`: every truncation, and one wrong byte in each
 /// header that names what follows: the C2P version, the 802.11 frame control (a management
 /// frame), the BTP destination port (MAPEM, not decoded), the ITS PDU header's protocol

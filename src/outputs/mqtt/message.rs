@@ -8,7 +8,7 @@
 use base64::Engine;
 use serde::Serialize;
 use serde_json::value::RawValue;
-use v2xgw_codec::its_client::{to_its_client, Unsupported, CAM_SCHEMA_VERSION};
+use v2xgw_codec::its_client::{message_type, to_its_client, Unsupported, CAM_SCHEMA_VERSION};
 use v2xgw_codec::ItsMessage;
 use v2xgw_frames::geodesy::{Geodetic, LocalTangentFrame};
 
@@ -144,7 +144,7 @@ impl RelayEnvelope {
                 _ => "ETSI EN 302 637-2 v1.4.1",
             };
             return Ok(Self {
-                message_type: "cam",
+                message_type: message_type(&relayed.message),
                 message_format: Some("asn1/uper"),
                 source_uuid,
                 timestamp,
@@ -158,7 +158,7 @@ impl RelayEnvelope {
         let its_client = to_its_client(&relayed.message)?;
         Ok(Self {
             message_type: its_client.message_type,
-            message_format: (its_client.message_type == "cam").then_some("json/raw"),
+            message_format: matches!(relayed.message, ItsMessage::Cam(_)).then_some("json/raw"),
             source_uuid,
             timestamp,
             version: its_client.version,

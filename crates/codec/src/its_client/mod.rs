@@ -51,24 +51,27 @@ pub enum Unsupported {
     CpmV1,
 }
 
+/// The its-client `message_type` of `message` (`cam`, `cpm`, `denm`): its envelope's member
+/// and its topic's type level, whatever its form.
+pub fn message_type(message: &ItsMessage) -> &'static str {
+    match message {
+        ItsMessage::Cam(_) => "cam",
+        ItsMessage::CpmV1(_) | ItsMessage::CpmV2(_) => "cpm",
+        ItsMessage::Denm(_) => "denm",
+    }
+}
+
 /// The its-client `json/raw` form of `message`.
 pub fn to_its_client(message: &ItsMessage) -> Result<ItsClientMessage, Unsupported> {
-    match message {
-        ItsMessage::CpmV2(cpm) => Ok(ItsClientMessage {
-            message_type: "cpm",
-            version: CPM_SCHEMA_VERSION,
-            message: cpm::message(cpm),
-        }),
-        ItsMessage::Denm(denm) => Ok(ItsClientMessage {
-            message_type: "denm",
-            version: DENM_SCHEMA_VERSION,
-            message: denm::message(denm),
-        }),
-        ItsMessage::Cam(cam) => Ok(ItsClientMessage {
-            message_type: "cam",
-            version: CAM_SCHEMA_VERSION,
-            message: cam::message(cam),
-        }),
-        ItsMessage::CpmV1(_) => Err(Unsupported::CpmV1),
-    }
+    let (version, json) = match message {
+        ItsMessage::CpmV2(cpm) => (CPM_SCHEMA_VERSION, cpm::message(cpm)),
+        ItsMessage::Denm(denm) => (DENM_SCHEMA_VERSION, denm::message(denm)),
+        ItsMessage::Cam(cam) => (CAM_SCHEMA_VERSION, cam::message(cam)),
+        ItsMessage::CpmV1(_) => return Err(Unsupported::CpmV1),
+    };
+    Ok(ItsClientMessage {
+        message_type: message_type(message),
+        version,
+        message: json,
+    })
 }
