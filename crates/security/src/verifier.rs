@@ -124,31 +124,36 @@ impl Verifier {
                 "tbsData is not in canonical OER".to_owned(),
             ));
         }
-        let (hashed_id8, learnt) = match &signed.signer {
+        // IEEE 1609.2 5.3.1.2.2: the signed digest is Hash(Hash(tbsData) || Hash(signer)),
+        // where Hash(signer) is that of the signing certificate's COER encoding.
+        let tbs_hash = Sha256::digest(&tbs_data);
+        let check = |signer: &Signer| {
+            let mut input = Sha256::new();
+            input.update(tbs_hash);
+            input.update(signer.certificate_hash);
+            let digest: [u8; 32] = input.finalize().into();
+            signer.key.verify(&digest, &signed.signature)
+        };
+        match &signed.signer {
             SignerIdentifier::Digest(digest) => {
                 let hashed_id8: HashedId8 = *digest.0;
-                match self.certificates.get(&hashed_id8) {
-                    Some(signer) => (hashed_id8, signer.clone()),
-                    None => return Ok(Verdict::SignerUnknown { signer: hashed_id8 }),
-                }
+                let Some(signer) = self.certificates.get(&hashed_id8) else {
+                    return Ok(Verdict::SignerUnknown { signer: hashed_id8 });
+                };
+                check(signer)?;
+                Ok(Verdict::Verified { signer: hashed_id8 })
             }
             SignerIdentifier::Certificate(chain) => {
                 let certificate = chain
                     .0
                     .first()
                     .ok_or_else(|| Failure::Malformed("an empty certificate chain".to_owned()))?;
-                Signer::of(certificate)?
+                let (hashed_id8, signer) = Signer::of(certificate)?;
+                check(&signer)?;
+                self.certificates.learn(hashed_id8, signer);
+                Ok(Verdict::Verified { signer: hashed_id8 })
             }
-            _ => return Ok(Verdict::SignerUnknown { signer: [0; 8] }),
-        };
-        // IEEE 1609.2 5.3.1.2.2: the signed digest is Hash(Hash(tbsData) || Hash(signer)),
-        // where Hash(signer) is that of the signing certificate's COER encoding.
-        let mut input = Sha256::new();
-        input.update(Sha256::digest(&tbs_data));
-        input.update(learnt.certificate_hash);
-        let digest: [u8; 32] = input.finalize().into();
-        learnt.key.verify(&digest, &signed.signature)?;
-        self.certificates.learn(hashed_id8, learnt);
-        Ok(Verdict::Verified { signer: hashed_id8 })
+            _ => Ok(Verdict::SignerUnknown { signer: [0; 8] }),
+        }
     }
 }
