@@ -218,7 +218,7 @@ fn corrupted_secured_envelope_names_gn_secured() {
     assert_eq!(frame[20], 0x81);
     assert_eq!(
         corrupt(e, &frame, 21, 0xff),
-        (Layer::GnSecured, "secured_decode", 18)
+        (Layer::GnSecured, "truncated", 18)
     );
 }
 

@@ -4,8 +4,8 @@
 
 use std::collections::{HashMap, VecDeque};
 
-use rasn_its::ieee1609dot2::{Certificate, VerificationKeyIndicator};
 use sha2::{Digest, Sha256};
+use v2xgw_codec::link::geonet::secured::envelope::{Certificate, VerificationKey};
 
 use crate::key::PublicKey;
 use crate::verifier::Failure;
@@ -24,17 +24,18 @@ pub(crate) struct Signer {
 
 impl Signer {
     /// The signer a certificate describes, and its HashedId8.
-    pub(crate) fn of(certificate: &Certificate) -> Result<(HashedId8, Self), Failure> {
-        let encoded = rasn::coer::encode(certificate)
-            .map_err(|e| Failure::Malformed(format!("certificate: {e}")))?;
-        let certificate_hash: [u8; 32] = Sha256::digest(&encoded).into();
-        let key = match &certificate.to_be_signed.verify_key_indicator {
-            VerificationKeyIndicator::VerificationKey(key) => {
-                PublicKey::from_verification_key(key)?
-            }
-            _ => {
+    pub(crate) fn of(certificate: &Certificate<'_>) -> Result<(HashedId8, Self), Failure> {
+        let certificate_hash: [u8; 32] = Sha256::digest(certificate.bytes).into();
+        let key = match &certificate.key {
+            VerificationKey::Explicit { curve, point } => PublicKey::new(*curve, point)?,
+            VerificationKey::Implicit => {
                 return Err(Failure::Unsupported(
                     "an implicit certificate (reconstruction value)",
+                ))
+            }
+            VerificationKey::Other => {
+                return Err(Failure::Unsupported(
+                    "a verification key of another curve than P-256 or brainpoolP256r1",
                 ))
             }
         };

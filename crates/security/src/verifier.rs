@@ -1,14 +1,12 @@
 //! One verdict per secured packet.
 
-use rasn_its::ieee1609dot2::base_types::HashAlgorithm;
-use rasn_its::ieee1609dot2::{Ieee1609Dot2Content, Ieee1609Dot2Data, SignedData, SignerIdentifier};
 use sha2::{Digest, Sha256};
+use v2xgw_codec::link::geonet::secured::envelope::{
+    Content, Envelope, HashAlgorithm, SignedData, SignerIdentifier,
+};
+use v2xgw_codec::link::LinkError;
 
 use crate::certificates::{CertificateCache, HashedId8, Signer};
-
-/// Where `tbsData` starts in a signed envelope: protocolVersion, the content's CHOICE tag and
-/// `hashId` take a byte each.
-const TBS_DATA_OFFSET: usize = 3;
 
 /// What a secured packet's signature says.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -95,38 +93,29 @@ impl Verifier {
     /// The verdict on the secured envelope `envelope` (an `Ieee1609Dot2Data`, COER, from its
     /// first byte; bytes after it are ignored).
     pub fn verify(&mut self, envelope: &[u8]) -> Verdict {
-        let data = match rasn::coer::decode_with_remainder::<Ieee1609Dot2Data>(envelope) {
-            Ok((data, _)) => data,
-            Err(e) => return Verdict::Failed(Failure::Malformed(format!("Ieee1609Dot2Data: {e}"))),
-        };
-        match &data.content {
-            Ieee1609Dot2Content::UnsecuredData(_) => Verdict::Unsigned,
-            Ieee1609Dot2Content::SignedData(signed) => match self.verify_signed(envelope, signed) {
-                Ok(verdict) => verdict,
-                Err(failure) => Verdict::Failed(failure),
-            },
-            _ => Verdict::Failed(Failure::Unsupported(
-                "content other than signedData or unsecuredData",
-            )),
+        match Envelope::parse(envelope) {
+            Ok(Envelope {
+                content: Content::Unsecured(_),
+                ..
+            }) => Verdict::Unsigned,
+            Ok(Envelope {
+                content: Content::Signed(signed),
+                ..
+            }) => self.verify_signed(&signed).unwrap_or_else(Verdict::Failed),
+            Err(LinkError::UnsupportedSecuredContent { content, .. }) => {
+                Verdict::Failed(Failure::Unsupported(content))
+            }
+            Err(e) => Verdict::Failed(Failure::Malformed(e.to_string())),
         }
     }
 
-    fn verify_signed(&mut self, envelope: &[u8], signed: &SignedData) -> Result<Verdict, Failure> {
-        if signed.hash_id != HashAlgorithm::Sha256 {
+    fn verify_signed(&mut self, signed: &SignedData<'_>) -> Result<Verdict, Failure> {
+        if signed.hash != HashAlgorithm::Sha256 {
             return Err(Failure::Unsupported("a hash other than SHA-256"));
-        }
-        let tbs_data = rasn::coer::encode(&signed.tbs_data)
-            .map_err(|e| Failure::Malformed(format!("tbsData: {e}")))?;
-        // What is signed is the COER encoding of tbsData; its decoded value, re-encoded, must be
-        // the bytes that came, or what was verified would not be what is passed on.
-        if envelope.get(TBS_DATA_OFFSET..TBS_DATA_OFFSET + tbs_data.len()) != Some(&tbs_data[..]) {
-            return Err(Failure::Malformed(
-                "tbsData is not in canonical OER".to_owned(),
-            ));
         }
         // IEEE 1609.2 5.3.1.2.2: the signed digest is Hash(Hash(tbsData) || Hash(signer)),
         // where Hash(signer) is that of the signing certificate's COER encoding.
-        let tbs_hash = Sha256::digest(&tbs_data);
+        let tbs_hash = Sha256::digest(signed.tbs_data);
         let check = |signer: &Signer| {
             let mut input = Sha256::new();
             input.update(tbs_hash);
@@ -136,24 +125,25 @@ impl Verifier {
         };
         match &signed.signer {
             SignerIdentifier::Digest(digest) => {
-                let hashed_id8: HashedId8 = *digest.0;
+                let hashed_id8: HashedId8 = **digest;
                 let Some(signer) = self.certificates.get(&hashed_id8) else {
                     return Ok(Verdict::SignerUnknown { signer: hashed_id8 });
                 };
                 check(signer)?;
                 Ok(Verdict::Verified { signer: hashed_id8 })
             }
-            SignerIdentifier::Certificate(chain) => {
-                let certificate = chain
-                    .0
-                    .first()
+            SignerIdentifier::Certificate { first, .. } => {
+                let certificate = first
+                    .as_ref()
                     .ok_or_else(|| Failure::Malformed("an empty certificate chain".to_owned()))?;
                 let (hashed_id8, signer) = Signer::of(certificate)?;
                 check(&signer)?;
                 self.certificates.learn(hashed_id8, signer);
                 Ok(Verdict::Verified { signer: hashed_id8 })
             }
-            _ => Ok(Verdict::SignerUnknown { signer: [0; 8] }),
+            SignerIdentifier::SelfSigned | SignerIdentifier::Other => {
+                Ok(Verdict::SignerUnknown { signer: [0; 8] })
+            }
         }
     }
 }

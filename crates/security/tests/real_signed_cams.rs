@@ -7,6 +7,7 @@
 mod common;
 
 use common::recording_envelopes as envelopes;
+use v2xgw_codec::link::geonet::secured::envelope::{Content, Envelope};
 use v2xgw_security::{Failure, Verdict, Verifier};
 
 /// The HashedId8 every frame names (or carries the certificate of).
@@ -95,4 +96,29 @@ fn every_one_bit_change_of_a_signed_cam_fails() {
         "{tampered} one-bit changes fail as a bad signature, the rest as undecodable or unknown"
     );
     assert!(tampered > 0);
+}
+
+/// A real CAM whose certificate chain claims 6.4 billion certificates (the OER length of its
+/// quantity 1 -> 5 bytes) once aborted the process in rasn's decoder: it is a verdict now.
+#[test]
+fn a_forged_certificate_count_is_malformed() {
+    let Some(envelopes) = envelopes() else {
+        return;
+    };
+    let mut forged = envelopes[0].clone();
+    let Ok(Envelope {
+        content: Content::Signed(signed),
+        ..
+    }) = Envelope::parse(&forged)
+    else {
+        panic!("frame 1 is signed");
+    };
+    // Version, signedData's tag, hashId, tbsData, the signer's tag: the chain's quantity.
+    let at = 3 + signed.tbs_data.len() + 1;
+    assert_eq!(forged[at - 1..at + 2], [0x81, 0x01, 0x01], "a chain of one");
+    forged.splice(at..at + 2, [0x05, 0x01, 0x7d, 0x78, 0x40, 0x00]);
+    assert!(matches!(
+        Verifier::new(16).verify(&forged),
+        Verdict::Failed(Failure::Malformed(_))
+    ));
 }

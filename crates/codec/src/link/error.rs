@@ -115,14 +115,14 @@ pub enum LinkError {
         /// EtherType found (or 0xffff for a non-SNAP LLC header).
         value: u16,
     },
-    /// The 1609.2 envelope failed to decode (COER), or its payload could not be located.
+    /// The 1609.2 envelope is not canonical OER, or not of the 1609.2 types.
     #[error("{layer}: byte {offset}: {detail}")]
     SecuredDecode {
         /// Layer (always the secured envelope).
         layer: Layer,
-        /// Byte offset of the envelope's start.
+        /// Byte offset of the value found wrong.
         offset: usize,
-        /// rasn's description, or what was expected.
+        /// What was wrong.
         detail: String,
     },
     /// The 1609.2 content is of a kind with no readable payload here (encrypted, external hash).

@@ -1,17 +1,18 @@
 //! Secured GeoNetworking (basic header next header 2): the IEEE 1609.2 / ETSI TS 103 097
-//! `Ieee1609Dot2Data` envelope, decoded with rasn-its (COER). The payload (common header
-//! onwards) is located in the caller's buffer, so nothing is copied for the next layer.
-//! No signature is verified.
+//! `Ieee1609Dot2Data` envelope, read in place by a canonical-OER reader of v2xgw's own
+//! ([`envelope`]), which bounds every length and quantity by the bytes present. [`Repr`]
+//! summarises it for the layer stack; its payload (common header onwards) stays in the
+//! caller's buffer. Signatures are checked by v2xgw-security, on the [`Envelope`].
 
-use rasn_its::ieee1609dot2::{
-    CertificateId, Ieee1609Dot2Content, Ieee1609Dot2Data, IssuerIdentifier, SignedData,
-    SignerIdentifier,
-};
+pub mod envelope;
+mod oer;
+mod schema;
 
-use crate::link::error::{Layer, LinkError};
+pub use envelope::{Envelope, PROTOCOL_VERSION};
 
-/// The 1609.2 protocol version (IEEE 1609.2 clause 6.3.2).
-pub const PROTOCOL_VERSION: u8 = 3;
+use envelope::{CertificateId, Content, Issuer, SignerIdentifier};
+
+use crate::link::error::LinkError;
 
 /// Who signed a secured packet (IEEE 1609.2 SignerIdentifier), or that it was not signed.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -71,125 +72,65 @@ impl Repr {
         }
     }
 
-    /// Decodes the envelope at the start of `bytes` and locates its payload.
+    /// Reads the envelope at the start of `bytes` and locates its payload.
     ///
-    /// Errors carry offsets from the envelope's start, in layer [`Layer::GnSecured`].
+    /// Errors carry offsets from the envelope's start, in layer
+    /// [`crate::link::error::Layer::GnSecured`].
     pub fn parse(bytes: &[u8]) -> Result<Repr, LinkError> {
-        let decode_error = |detail: String| LinkError::SecuredDecode {
-            layer: Layer::GnSecured,
-            offset: 0,
-            detail,
+        let envelope = Envelope::parse(bytes)?;
+        let payload = envelope.content.payload();
+        let (signer, psid, generation_time_tai_us) = match &envelope.content {
+            Content::Unsecured(_) => (Signer::Unsigned, None, None),
+            Content::Signed(signed) => (
+                Signer::of(&signed.signer),
+                Some(signed.psid),
+                signed.generation_time_tai_us,
+            ),
         };
-        if bytes.first() != Some(&PROTOCOL_VERSION) {
-            return Err(match bytes.first() {
-                None => LinkError::Truncated {
-                    layer: Layer::GnSecured,
-                    offset: 0,
-                    needed: 1,
-                    present: 0,
-                },
-                Some(&found) => LinkError::BadVersion {
-                    layer: Layer::GnSecured,
-                    offset: 0,
-                    found,
-                    expected: PROTOCOL_VERSION,
-                },
-            });
-        }
-        let (data, rest) = rasn::coer::decode_with_remainder::<Ieee1609Dot2Data>(bytes)
-            .map_err(|e| decode_error(format!("Ieee1609Dot2Data: {e}")))?;
-        let envelope_len = bytes.len() - rest.len();
-        let unsupported = |content| LinkError::UnsupportedSecuredContent {
-            layer: Layer::GnSecured,
-            offset: 0,
-            content,
-        };
-        let (signer, psid, generation_time_tai_us, payload, prefix_len) =
-            match &data.content {
-                Ieee1609Dot2Content::UnsecuredData(opaque) => {
-                    // protocolVersion, CHOICE tag: then the OCTET STRING's length and bytes.
-                    (Signer::Unsigned, None, None, opaque.0.as_ref(), 2)
-                }
-                Ieee1609Dot2Content::SignedData(signed) => {
-                    let inner =
-                        signed.tbs_data.payload.data.as_ref().ok_or_else(|| {
-                            unsupported("signedData without data (external hash)")
-                        })?;
-                    let Ieee1609Dot2Content::UnsecuredData(opaque) = &inner.content else {
-                        return Err(unsupported("signedData whose data is not unsecuredData"));
-                    };
-                    let header_info = &signed.tbs_data.header_info;
-                    (
-                        signer_of(signed),
-                        u64::try_from(&header_info.psid.0).ok(),
-                        header_info.generation_time.as_ref().map(|t| t.0),
-                        opaque.0.as_ref(),
-                        // version, CHOICE tag, hashId, SignedDataPayload preamble, version, CHOICE tag.
-                        6,
-                    )
-                }
-                Ieee1609Dot2Content::EncryptedData(_) => return Err(unsupported("encryptedData")),
-                _ => return Err(unsupported("certificate request")),
-            };
-        let payload_offset = prefix_len + oer_length_len(bytes.get(prefix_len..).unwrap_or(&[]));
-        match bytes.get(payload_offset..payload_offset + payload.len()) {
-            Some(found) if found == payload => Ok(Repr {
-                signer,
-                psid,
-                generation_time_tai_us,
-                envelope_len,
-                payload_offset,
-                payload_len: payload.len(),
-            }),
-            _ => Err(decode_error(format!(
-                "unsecuredData ({} bytes) not found at byte {payload_offset} of the envelope",
-                payload.len()
-            ))),
-        }
+        Ok(Repr {
+            signer,
+            psid,
+            generation_time_tai_us,
+            envelope_len: envelope.len,
+            payload_offset: payload.offset,
+            payload_len: payload.bytes.len(),
+        })
     }
 }
 
-/// The signer of a signedData.
-fn signer_of(signed: &SignedData) -> Signer {
-    match &signed.signer {
-        SignerIdentifier::Digest(digest) => Signer::Digest {
-            hashed_id8: hex::encode(digest.0.as_ref()),
-        },
-        SignerIdentifier::Certificate(chain) => match chain.0.first() {
-            Some(cert) => Signer::Certificate {
-                issuer: match &cert.issuer {
-                    IssuerIdentifier::Sha256AndDigest(id)
-                    | IssuerIdentifier::Sha384AndDigest(id)
-                    | IssuerIdentifier::Sm3AndDigest(id) => hex::encode(id.0.as_ref()),
-                    _ => "self".to_owned(),
-                },
-                certificate_id: match &cert.to_be_signed.id {
-                    CertificateId::Name(name) => format!("name:{}", name.0),
-                    CertificateId::BinaryId(id) => format!("binary:{}", hex::encode(id)),
-                    CertificateId::LinkageData(_) => "linkage_data".to_owned(),
-                    _ => "none".to_owned(),
-                },
-                validity_start_tai_s: cert.to_be_signed.validity_period.start.0,
-                count: chain.0.len(),
+impl Signer {
+    /// The summary of a signedData's signer.
+    fn of(signer: &SignerIdentifier<'_>) -> Signer {
+        match signer {
+            SignerIdentifier::Digest(digest) => Signer::Digest {
+                hashed_id8: hex::encode(digest),
             },
-            // SequenceOfCertificate may be empty on the wire; there is then no certificate.
-            None => Signer::Certificate {
-                issuer: String::new(),
-                certificate_id: String::new(),
-                validity_start_tai_s: 0,
-                count: 0,
+            SignerIdentifier::Certificate { first, count } => match first {
+                Some(certificate) => Signer::Certificate {
+                    issuer: match certificate.issuer {
+                        Issuer::Digest(id) => hex::encode(id),
+                        Issuer::SelfSigned => "self".to_owned(),
+                        Issuer::Other => "unknown".to_owned(),
+                    },
+                    certificate_id: match certificate.id {
+                        CertificateId::Name(name) => format!("name:{name}"),
+                        CertificateId::BinaryId(id) => format!("binary:{}", hex::encode(id)),
+                        CertificateId::LinkageData => "linkage_data".to_owned(),
+                        CertificateId::None | CertificateId::Other => "none".to_owned(),
+                    },
+                    validity_start_tai_s: certificate.validity_start_tai_s,
+                    count: *count,
+                },
+                // SequenceOfCertificate may be empty on the wire; there is then no certificate.
+                None => Signer::Certificate {
+                    issuer: String::new(),
+                    certificate_id: String::new(),
+                    validity_start_tai_s: 0,
+                    count: 0,
+                },
             },
-        },
-        _ => Signer::SelfSigned,
-    }
-}
-
-/// Length, in bytes, of the OER length determinant at the start of `bytes` (X.696 8.6):
-/// one byte below 128, else one byte plus the count in its low 7 bits.
-fn oer_length_len(bytes: &[u8]) -> usize {
-    match bytes.first() {
-        Some(&first) if first & 0x80 != 0 => 1 + usize::from(first & 0x7f),
-        _ => 1,
+            SignerIdentifier::SelfSigned | SignerIdentifier::Other => Signer::SelfSigned,
+        }
     }
 }
 
@@ -213,6 +154,7 @@ pub fn emit_unsecured(payload: &[u8]) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::link::error::Layer;
 
     /// The whole envelope of frame 2 of boslx-scapy-etsi-its_CAM_Recording.pcapng: version 3,
     /// signedData, sha256, data present, version 3, unsecuredData of 0x56 = 86 bytes (common
@@ -273,12 +215,11 @@ mod tests {
         for cut in 1..ENVELOPE.len() {
             let err = Repr::parse(&ENVELOPE[..cut]).unwrap_err();
             assert_eq!(
-                (err.layer(), err.kind()),
-                (Layer::GnSecured, "secured_decode")
+                (err.layer(), err.kind(), err.offset()),
+                (Layer::GnSecured, "truncated", 0),
+                "cut at {cut}"
             );
         }
-        assert_eq!(oer_length_len(&[0x81, 0xae]), 2);
-        assert_eq!(oer_length_len(&ENVELOPE[6..]), 1);
     }
 
     #[test]
