@@ -4,7 +4,8 @@
 
 mod common;
 
-use std::net::{Ipv4Addr, SocketAddrV4, UdpSocket};
+use std::net::{Ipv4Addr, SocketAddr, SocketAddrV4, UdpSocket};
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
@@ -236,6 +237,7 @@ fn under_systemd_it_says_ready_pings_the_watchdog_and_says_it_is_stopping() {
             ("NOTIFY_SOCKET", path.as_os_str()),
             ("WATCHDOG_USEC", std::ffi::OsStr::new("200000")),
         ],
+        None,
     );
     let read = || {
         let mut buffer = [0u8; 512];
@@ -332,4 +334,200 @@ fn a_flooding_station_is_held_to_its_rate_and_the_others_are_all_heard() {
     assert_eq!(decoded["cpm_v1"], 200, "{status}");
     assert!(decoded["cpm_v2"].as_u64() >= Some(100), "{status}");
     println!("{limited} of {flooded} flooding datagrams dropped at the input; {status}");
+}
+
+/// A directory of its own for a test's files, removed when the test ends.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> TempDir {
+        let dir = std::env::temp_dir().join(format!("v2xgw-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        TempDir(dir)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// The status once the daemon has stopped publishing (its tracks aged out after the input
+/// went quiet): the published count unchanged for a second.
+fn settled(daemon: &Daemon) -> Value {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let mut last = daemon.status().expect("status");
+    loop {
+        std::thread::sleep(Duration::from_secs(1));
+        let now = daemon.status().expect("status");
+        if now["objects_published"] == last["objects_published"] {
+            return now;
+        }
+        assert!(Instant::now() < deadline, "still publishing: {now}");
+        last = now;
+    }
+}
+
+/// The objects of an NDJSON file, each line checked to be whole JSON.
+fn ndjson_objects(path: &Path) -> Vec<Value> {
+    let text = std::fs::read_to_string(path).expect("NDJSON output");
+    assert!(text.is_empty() || text.ends_with('\n'), "a cut last line");
+    text.lines()
+        .map(|line| serde_json::from_str(line).expect("a whole JSON line"))
+        .collect()
+}
+
+#[test]
+fn an_unreachable_planner_is_counted_and_holds_nothing_up() {
+    // Nothing listens there: loopback answers each datagram with ICMP port unreachable, which
+    // the planner socket (connected) reports as a failed send.
+    let planner = SocketAddr::from((Ipv4Addr::LOCALHOST, free_udp_port()));
+    let dir = TempDir::new("unreachable");
+    let ndjson = dir.0.join("out.ndjson");
+    let port = free_udp_port();
+    let daemon = Daemon::start_in(
+        "unreachable",
+        &format!("bind = \"127.0.0.1:{port}\""),
+        planner,
+        "",
+        &[],
+        Some(&ndjson),
+    );
+    let datagrams = datagrams();
+    feed(&daemon, port, &datagrams, datagrams.len());
+    let status = settled(&daemon);
+    assert_accounted(&status, datagrams.len());
+    assert_eq!(
+        status["dropped_by_reason"].get("queue_full"),
+        None,
+        "{status}"
+    );
+    daemon.stop();
+    let errors = status["outputs"]["planner_send_errors"]
+        .as_u64()
+        .expect("counted");
+    let published = status["objects_published"].as_u64().expect("published");
+    assert!(0 < errors && errors <= published, "{status}");
+    // The NDJSON output is what a replay prints, as if the planner were there.
+    assert_matches_replay(ndjson_objects(&ndjson), datagrams.len());
+    println!("{errors} of {published} planner datagrams refused; {status}");
+}
+
+#[test]
+fn a_full_disk_loses_ndjson_lines_counted_and_the_planner_gets_every_object() {
+    let full = Path::new("/dev/full");
+    if !full.exists() {
+        eprintln!("SKIP: no /dev/full");
+        return;
+    }
+    let planner = planner_socket();
+    let planner_addr = planner.local_addr().expect("addr");
+    let received = listen(planner);
+    let port = free_udp_port();
+    let daemon = Daemon::start_in(
+        "disk-full",
+        &format!("bind = \"127.0.0.1:{port}\""),
+        planner_addr,
+        "",
+        &[],
+        Some(full),
+    );
+    let datagrams = datagrams();
+    feed(&daemon, port, &datagrams, datagrams.len());
+    let status = settled(&daemon);
+    assert_accounted(&status, datagrams.len());
+    daemon.stop();
+    let outputs = &status["outputs"];
+    // Every line written at a step's end, and lost: each step's write fails once.
+    assert_eq!(
+        outputs["ndjson_lines_lost"], status["objects_published"],
+        "{status}"
+    );
+    assert!(
+        outputs["ndjson_write_errors"].as_u64() >= Some(1),
+        "{status}"
+    );
+    assert_eq!(outputs["planner_send_errors"], 0, "{status}");
+    assert_matches_replay(planner_objects(&received), datagrams.len());
+}
+
+/// A tmpfs mounted for a test, unmounted when it ends.
+struct Tmpfs(PathBuf);
+
+impl Tmpfs {
+    /// A tmpfs of `size` (mount's syntax) at `at`, or `None` if it cannot be mounted (not
+    /// root).
+    fn mount(at: &Path, size: &str) -> Option<Tmpfs> {
+        std::fs::create_dir_all(at).expect("mount point");
+        let mounted = std::process::Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(at)
+            .stderr(std::process::Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        mounted.then(|| Tmpfs(at.to_owned()))
+    }
+}
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = std::process::Command::new("umount").arg(&self.0).status();
+    }
+}
+
+#[test]
+fn ndjson_lines_flow_again_once_the_disk_has_room() {
+    use std::io::Write;
+    let dir = TempDir::new("disk-room");
+    let Some(disk) = Tmpfs::mount(&dir.0.join("disk"), "16m") else {
+        eprintln!("SKIP: cannot mount a tmpfs (needs root)");
+        return;
+    };
+    // Fill the disk, then leave 256 KiB: the first half's output does not fit.
+    let filler_path = disk.0.join("filler");
+    let mut filler = std::fs::File::create(&filler_path).expect("filler");
+    let chunk = vec![0u8; 1 << 16];
+    while filler.write_all(&chunk).is_ok() {}
+    let len = filler.metadata().expect("filler").len();
+    filler
+        .set_len(len.saturating_sub(256 << 10))
+        .expect("truncate");
+    drop(filler);
+    let ndjson = disk.0.join("out.ndjson");
+    let planner = planner_socket();
+    let planner_addr = planner.local_addr().expect("addr");
+    let _received = listen(planner);
+    let port = free_udp_port();
+    let daemon = Daemon::start_in(
+        "disk-room",
+        &format!("bind = \"127.0.0.1:{port}\""),
+        planner_addr,
+        "",
+        &[],
+        Some(&ndjson),
+    );
+    let datagrams = datagrams();
+    let (first, second) = datagrams.split_at(datagrams.len() / 2);
+    let status = feed(&daemon, port, first, first.len());
+    let lost_while_full = status["outputs"]["ndjson_lines_lost"]
+        .as_u64()
+        .expect("counted");
+    assert!(lost_while_full > 0, "{status}");
+    std::fs::remove_file(&filler_path).expect("room again");
+    feed(&daemon, port, second, datagrams.len());
+    let status = settled(&daemon);
+    let lost = status["outputs"]["ndjson_lines_lost"]
+        .as_u64()
+        .expect("counted");
+    let published = status["objects_published"].as_u64().expect("published");
+    // Whole lines only, each published object either written or counted lost, and more
+    // written than the room there was while the disk was full.
+    let written = ndjson_objects(&ndjson).len() as u64;
+    let size = std::fs::metadata(&ndjson).expect("output").len();
+    daemon.stop();
+    assert_eq!(written + lost, published, "{status}");
+    assert!(size > 256 << 10, "{size} bytes written");
+    println!("{lost} of {published} lines lost while the disk was full, {written} written");
 }

@@ -13,8 +13,9 @@ use serde_json::json;
 
 use v2xgw::daemon::metrics::{
     DECODED, DOWNLINK, DROPPED, KERNEL_DROPS, MQTT_BUFFERED, MQTT_CONNECTED,
-    MQTT_CONNECTION_ERRORS, MQTT_NOT_RELAYED, MQTT_OVERFLOW, MQTT_SENT, PUBLISHED, RECEIVED,
-    REJECTED, SENDER_MEASUREMENT_TIME, SENDER_READING, SENDER_SUSPECT, SIGNATURES, TRACKS,
+    MQTT_CONNECTION_ERRORS, MQTT_NOT_RELAYED, MQTT_OVERFLOW, MQTT_SENT, NDJSON_LINES_LOST,
+    NDJSON_WRITE_ERRORS, PLANNER_ERRORS, PUBLISHED, RECEIVED, REJECTED, SENDER_MEASUREMENT_TIME,
+    SENDER_READING, SENDER_SUSPECT, SIGNATURES, TRACKS,
 };
 
 /// Arguments of `v2xgw status`.
@@ -91,6 +92,9 @@ struct Status {
     /// The MQTT uplink's figures (`connected`, `sent`, `buffered`, `overflow`,
     /// `connection_errors`); empty without an uplink.
     mqtt: BTreeMap<&'static str, u64>,
+    /// Output failures: `planner_send_errors`, `ndjson_write_errors`, `ndjson_lines_lost`
+    /// (absent until the first).
+    outputs: BTreeMap<&'static str, u64>,
     /// Downlink messages by outcome (`tracked` or a rejection reason).
     downlink: BTreeMap<String, u64>,
     /// Secured datagrams by signature verdict.
@@ -153,6 +157,15 @@ impl Status {
                     status.published = value;
                     continue;
                 }
+                PLANNER_ERRORS | NDJSON_WRITE_ERRORS | NDJSON_LINES_LOST => {
+                    let key = match name {
+                        PLANNER_ERRORS => "planner_send_errors",
+                        NDJSON_WRITE_ERRORS => "ndjson_write_errors",
+                        _ => "ndjson_lines_lost",
+                    };
+                    status.outputs.insert(key, value);
+                    continue;
+                }
                 MQTT_CONNECTED
                 | MQTT_SENT
                 | MQTT_BUFFERED
@@ -186,6 +199,14 @@ impl Status {
 
     fn to_json(&self) -> serde_json::Value {
         let sum = |m: &BTreeMap<String, u64>| m.values().sum::<u64>();
+        let outputs: BTreeMap<_, _> = [
+            "planner_send_errors",
+            "ndjson_write_errors",
+            "ndjson_lines_lost",
+        ]
+        .into_iter()
+        .map(|key| (key, self.outputs.get(key).copied().unwrap_or(0)))
+        .collect();
         json!({
             "received": sum(&self.received),
             "decoded": sum(&self.decoded),
@@ -208,6 +229,7 @@ impl Status {
             "once_suspect_senders": self.suspects.keys().collect::<Vec<_>>(),
             "measurement_time_by_sender": self.measurement_time,
             "readings_by_sender": self.readings,
+            "outputs": outputs,
             "mqtt": (!self.mqtt.is_empty()).then_some(&self.mqtt),
             "downlink_by_outcome": self.downlink,
             "signatures_by_verdict": self.signatures,

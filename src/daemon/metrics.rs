@@ -33,6 +33,10 @@ pub const PUBLISHED: &str = "v2xgw_objects_published_total";
 pub const LATENCY: &str = "v2xgw_datagram_latency_seconds";
 /// Planner datagrams that could not be sent.
 pub const PLANNER_ERRORS: &str = "v2xgw_planner_send_errors_total";
+/// NDJSON writes that failed (each retried at the next publication step).
+pub const NDJSON_WRITE_ERRORS: &str = "v2xgw_ndjson_write_errors_total";
+/// NDJSON lines lost to failed writes.
+pub const NDJSON_LINES_LOST: &str = "v2xgw_ndjson_lines_lost_total";
 /// 1 while a sender (label `station_id`) is suspect, 0 after; only senders once suspect.
 pub const SENDER_SUSPECT: &str = "v2xgw_sender_suspect";
 /// 1 for the measurement-time sign (label `reading`) decided for a sender (`station_id`).
@@ -113,6 +117,12 @@ pub fn published(count: usize) {
 /// Counts a failed planner send.
 pub fn planner_error() {
     counter!(PLANNER_ERRORS).increment(1);
+}
+
+/// Counts a failed NDJSON write and the lines it lost.
+pub fn ndjson_lines_lost(lines: u64) {
+    counter!(NDJSON_WRITE_ERRORS).increment(1);
+    counter!(NDJSON_LINES_LOST).increment(lines);
 }
 
 /// Sets whether the MQTT uplink is connected.

@@ -13,9 +13,10 @@ use super::metrics;
 use super::supervisor::Watchdog;
 use crate::config::Config;
 use crate::outputs::mqtt::{DownlinkSink, MqttUplink};
-use crate::outputs::ndjson::NdjsonSink;
+use crate::outputs::ndjson::{LinesLost, NdjsonSink};
 use crate::outputs::object_json;
 use crate::outputs::planner::PlannerSender;
+use crate::pipeline::rate_limit::RateLimit;
 use crate::pipeline::settings::PUBLISH_PERIOD_MS;
 use crate::pipeline::{Arrival, Pipeline, Publication};
 
@@ -49,7 +50,14 @@ pub struct Outputs {
     ndjson: NdjsonSink,
     planner: Option<PlannerSender>,
     mqtt: Option<MqttUplink>,
+    /// Output failures come with every object while they last: one line per output and
+    /// [`OUTPUT_WARNING_PERIOD_MS`] (of host time since `opened`).
+    warnings: RateLimit,
+    opened: Instant,
 }
+
+/// At most one WARN line per failing output in this period.
+const OUTPUT_WARNING_PERIOD_MS: f64 = 10_000.0;
 
 impl Outputs {
     /// Opens the configured outputs; the MQTT uplink's tasks run on `runtime`, and downlink
@@ -79,20 +87,41 @@ impl Outputs {
             ndjson,
             planner,
             mqtt,
+            warnings: RateLimit::new(OUTPUT_WARNING_PERIOD_MS),
+            opened: Instant::now(),
         })
+    }
+
+    /// Whether a WARN line about output `output` may go out now: `Some(held back since the
+    /// last one)` if so.
+    fn may_warn(&mut self, output: &str) -> Option<u64> {
+        let now_ms = self.opened.elapsed().as_secs_f64() * 1000.0;
+        self.warnings.allow(output, now_ms)
+    }
+
+    /// Counts (and says, rate-limited) NDJSON lines lost to a failed write.
+    fn ndjson_failed(&mut self, lost: &LinesLost) {
+        metrics::ndjson_lines_lost(lost.lines);
+        if let Some(held_back) = self.may_warn("ndjson") {
+            warn!(error = %lost.error, lines_lost = lost.lines, held_back, "NDJSON output failed; retried at the next step");
+        }
     }
 
     /// Publishes every object of `publication`, whose sets are in `frame`.
     fn publish(&mut self, publication: &Publication, frame: Option<&LocalTangentFrame>) {
         for object in &publication.objects {
             let json = object_json(object);
-            if let Err(e) = self.ndjson.write_line(json.get()) {
-                warn!(error = %e, "NDJSON output failed");
+            if let Err(lost) = self.ndjson.write_line(json.get()) {
+                self.ndjson_failed(&lost);
             }
-            if let Some(planner) = &self.planner {
-                if let Err(e) = planner.send(json.get()) {
-                    metrics::planner_error();
-                    warn!(error = %e, target = %planner.target(), "planner datagram not sent");
+            let failed = self.planner.as_ref().and_then(|planner| {
+                let error = planner.send(json.get()).err()?;
+                Some((error, planner.target()))
+            });
+            if let Some((e, target)) = failed {
+                metrics::planner_error();
+                if let Some(held_back) = self.may_warn("planner") {
+                    warn!(error = %e, %target, held_back, "planner datagram not sent");
                 }
             }
             if let (Some(mqtt), Some(frame)) = (&self.mqtt, frame) {
@@ -100,8 +129,8 @@ impl Outputs {
             }
         }
         metrics::published(publication.objects.len());
-        if let Err(e) = self.ndjson.flush() {
-            warn!(error = %e, "NDJSON flush failed");
+        if let Err(lost) = self.ndjson.flush() {
+            self.ndjson_failed(&lost);
         }
     }
 }

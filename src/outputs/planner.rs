@@ -4,7 +4,9 @@ use std::net::{SocketAddr, UdpSocket};
 
 use anyhow::Context;
 
-/// A UDP socket bound to an ephemeral port of the target's family, sending to the planner.
+/// A UDP socket bound to an ephemeral port of the target's family and connected to the
+/// planner, so that the kernel reports what ICMP says of it (port unreachable: the next send
+/// fails with "connection refused") instead of dropping it.
 #[derive(Debug)]
 pub struct PlannerSender {
     socket: UdpSocket,
@@ -22,10 +24,9 @@ impl PlannerSender {
         } else {
             "[::]:0".parse()?
         };
-        Ok(Self {
-            socket: UdpSocket::bind(local)?,
-            target,
-        })
+        let socket = UdpSocket::bind(local)?;
+        socket.connect(target)?;
+        Ok(Self { socket, target })
     }
 
     /// The planner's address.
@@ -35,6 +36,6 @@ impl PlannerSender {
 
     /// Sends one object's JSON as one datagram (never blocks on a full peer: UDP).
     pub fn send(&self, json: &str) -> std::io::Result<()> {
-        self.socket.send_to(json.as_bytes(), self.target).map(drop)
+        self.socket.send(json.as_bytes()).map(drop)
     }
 }

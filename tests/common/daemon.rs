@@ -64,16 +64,18 @@ impl Daemon {
 
     /// [`Daemon::start`] with `tables` (TOML) appended to the configuration.
     pub fn start_with(name: &str, input: &str, planner: SocketAddr, tables: &str) -> Daemon {
-        Self::start_in(name, input, planner, tables, &[])
+        Self::start_in(name, input, planner, tables, &[], None)
     }
 
-    /// [`Daemon::start_with`] with `env` set in the daemon's environment.
+    /// [`Daemon::start_with`] with `env` set in the daemon's environment, and the NDJSON
+    /// output written to `ndjson` (stdout, discarded, if `None`).
     pub fn start_in(
         name: &str,
         input: &str,
         planner: SocketAddr,
         tables: &str,
         env: &[(&str, &std::ffi::OsStr)],
+        ndjson: Option<&std::path::Path>,
     ) -> Daemon {
         let dir = std::env::temp_dir().join(format!("v2xgw-daemon-{name}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("temp dir");
@@ -95,6 +97,13 @@ impl Daemon {
                 &format!("planner = \"{planner}\""),
             )
             .replace("level = \"info\"", "level = \"warn\"")
+            .replace(
+                "ndjson = \"stdout\"",
+                &format!(
+                    "ndjson = {:?}",
+                    ndjson.map_or("stdout".into(), |p| p.display().to_string())
+                ),
+            )
             + tables;
         let config = dir.join("v2xgw.toml");
         std::fs::write(&config, text).expect("write config");
@@ -114,6 +123,16 @@ impl Daemon {
         };
         daemon.wait_for(|_| true, "the metrics endpoint");
         daemon
+    }
+
+    /// The daemon's process id.
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// The daemon's metrics address.
+    pub fn metrics(&self) -> &str {
+        &self.metrics
     }
 
     pub fn status(&self) -> Option<Value> {
