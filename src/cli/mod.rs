@@ -4,6 +4,7 @@ mod check_config;
 mod decode;
 mod encode;
 mod evaluate;
+mod loadgen;
 mod render;
 mod replay;
 mod run;
@@ -35,6 +36,9 @@ enum Command {
     Run(run::Args),
     /// Print a running daemon's accounting from its metrics endpoint.
     Status(status::Args),
+    /// Send a daemon a simulated CAM/CPM load at a set rate; report its losses, latency and
+    /// resources.
+    Loadgen(loadgen::Args),
     /// Validate a configuration file: prints "FILE: ok", or each error with its key and line.
     CheckConfig(check_config::Args),
     /// Run a scenario file: write the C2P capture of its CAMs and CPMs and its ground truth.
@@ -55,6 +59,7 @@ impl Cli {
             Command::Replay(args) => replay::run(&args),
             Command::Run(args) => run::run(&args),
             Command::Status(args) => status::run(&args),
+            Command::Loadgen(args) => loadgen::run(&args),
             Command::Simulate(args) => simulate::run(&args),
             Command::Evaluate(args) => evaluate::run(&args),
             Command::Render(args) => render::run(&args),

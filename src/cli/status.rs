@@ -49,6 +49,11 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
     Ok(status.balances())
 }
 
+/// The status `v2xgw status` prints, of the daemon whose metrics are at `address`.
+pub(super) fn fetch(address: SocketAddr) -> anyhow::Result<serde_json::Value> {
+    Ok(Status::parse(&scrape(address)?).to_json())
+}
+
 /// GETs the Prometheus text from `address`.
 fn scrape(address: SocketAddr) -> anyhow::Result<String> {
     let timeout = Duration::from_secs(5);

@@ -42,6 +42,7 @@
 
 mod capture;
 mod geometry;
+pub mod load;
 mod messages;
 mod motion;
 mod noise;
