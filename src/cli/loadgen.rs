@@ -1,5 +1,5 @@
-//! `v2xgw loadgen`: sends a daemon the C2P datagrams of a simulated load (stations circling
-//! on a grid, each sending CAMs and CPM v2s of the road users nearest it, made with the
+//! `v2xgw loadgen`: sends a daemon the C2P datagrams of a simulated load (stations driving
+//! east on a grid, each sending CAMs and CPM v2s of the road users nearest it, made with the
 //! simulator's encoders) at a set rate for a set time, reads its planner output back, and
 //! prints one JSON summary: what the daemon lost (kernel and queue drops, and what it had not
 //! processed by the end of the drain), the latency from a
@@ -171,9 +171,11 @@ fn send(datagrams: &[Datagram], to: SocketAddr) -> anyhow::Result<Vec<Instant>> 
     let mut sent = Vec::with_capacity(datagrams.len());
     for datagram in datagrams {
         let due = start + Duration::from_nanos((datagram.unix_ns - first.unix_ns) as u64);
+        // Sleep to just before it is due (the kernel wakes a sleeper some 50 us late), then
+        // spin the rest.
         let now = Instant::now();
-        if due > now + Duration::from_millis(1) {
-            std::thread::sleep(due - now - Duration::from_micros(500));
+        if due > now + Duration::from_micros(200) {
+            std::thread::sleep(due - now - Duration::from_micros(100));
         }
         while Instant::now() < due {
             std::hint::spin_loop();

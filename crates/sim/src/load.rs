@@ -1,18 +1,22 @@
-//! A scenario family for load: road users circling in the cells of a grid, each one a station
-//! that sends CAMs and, if asked, CPM v2s of the road users nearest it, at a chosen total
-//! datagram rate. `v2xgw loadgen` sends what it makes.
+//! A scenario family for load: road users driving east together in the cells of a grid, each
+//! one a station that sends CAMs and, if asked, CPM v2s of the road users nearest it, at a
+//! chosen total datagram rate. `v2xgw loadgen` sends what it makes.
+//!
+//! They drive straight at one speed, so that neighbours stay neighbours however long the load
+//! lasts, and so that each state is had in closed form (a turning road user is integrated
+//! from step 0 at every step, which made an hour of load take longer than an hour to make).
 
 use anyhow::ensure;
 
-use crate::scenario::{CpmVersion, RoadUser, Scenario, Segment, Station};
+use crate::scenario::{CpmVersion, RoadUser, Scenario, Station};
 use v2xgw_frames::StationType;
 
-/// Side of a grid cell, m: each road user circles inside its own.
+/// Side of a grid cell, m: one road user starts in each.
 const CELL_M: f64 = 40.0;
 /// Speed of every road user, m/s.
 const SPEED_MPS: f64 = 3.0;
-/// Turn rate, deg/s: a circle of 17 m radius at that speed, inside the cell.
-const TURN_RATE_DEGPS: f64 = 10.0;
+/// Heading of every road user: east.
+const HEADING_DEG: f64 = 90.0;
 /// First station id of the family.
 const FIRST_STATION_ID: u32 = 100_000;
 
@@ -76,17 +80,9 @@ pub fn load_scenario(template: &Scenario, shape: &LoadShape) -> anyhow::Result<S
                 width_m: 1.8,
                 east_m,
                 north_m,
-                heading_deg: (i * 37 % 360) as f64,
+                heading_deg: HEADING_DEG,
                 speed_mps: SPEED_MPS,
-                motion: vec![Segment {
-                    duration_s: shape.duration_s,
-                    acceleration_mps2: 0.0,
-                    heading_rate_degps: if i % 2 == 0 {
-                        TURN_RATE_DEGPS
-                    } else {
-                        -TURN_RATE_DEGPS
-                    },
-                }],
+                motion: Vec::new(),
             }
         })
         .collect();
