@@ -185,13 +185,14 @@ fn asn1_identifier(rasn_name: &str) -> String {
     out
 }
 
-/// Why a message could not be encoded (a value outside its ASN.1 constraints).
+/// Why a message could not be encoded (a value outside its ASN.1 constraints, or a header
+/// that announces another message).
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("facilities/{message}: cannot encode: {detail}")]
 pub struct EncodeError {
     /// Message being encoded.
     pub message: MessageType,
-    /// rasn's description, naming the constraint.
+    /// rasn's description naming the constraint, or the header found.
     pub detail: String,
 }
 

@@ -34,11 +34,37 @@ impl ItsMessage {
 
     /// The sender's stationID, from the ItsPduHeader.
     pub fn station_id(&self) -> u32 {
-        match self {
-            ItsMessage::Cam(cam) => cam.header.station_id.0,
-            ItsMessage::CpmV1(cpm) => cpm.header.station_id.0,
-            ItsMessage::CpmV2(cpm) => cpm.header.station_id.0,
-            ItsMessage::Denm(denm) => denm.header.station_id.0,
+        self.pdu_header().station_id
+    }
+
+    /// The ItsPduHeader's fields.
+    pub fn pdu_header(&self) -> PduHeader {
+        let (protocol_version, message_id, station_id) = match self {
+            ItsMessage::Cam(cam) => (
+                cam.header.protocol_version,
+                cam.header.message_id,
+                cam.header.station_id.0,
+            ),
+            ItsMessage::CpmV1(cpm) => (
+                cpm.header.protocol_version,
+                cpm.header.message_id,
+                cpm.header.station_id.0,
+            ),
+            ItsMessage::CpmV2(cpm) => (
+                cpm.header.protocol_version.0,
+                cpm.header.message_id.0,
+                cpm.header.station_id.0,
+            ),
+            ItsMessage::Denm(denm) => (
+                denm.header.protocol_version,
+                denm.header.message_id,
+                denm.header.station_id.0,
+            ),
+        };
+        PduHeader {
+            protocol_version,
+            message_id,
+            station_id,
         }
     }
 }
@@ -113,9 +139,21 @@ fn uper<T: rasn::Decode + PartialEq + std::fmt::Debug>(
         .map_err(|e| DecodeError::from_rasn(message, "", &e))
 }
 
-/// Encodes a message to UPER. Fails only on values outside their ASN.1 constraints.
+/// Encodes a message to UPER. Fails on values outside their ASN.1 constraints, and on a
+/// header that does not announce the message (its protocolVersion and messageID select
+/// another edition, or none): [`decode`] would not read the bytes back as it.
 pub fn encode(message: &ItsMessage) -> Result<Vec<u8>, EncodeError> {
     let message_type = message.message_type();
+    let header = message.pdu_header();
+    if header.message_type().ok() != Some(message_type) {
+        return Err(EncodeError {
+            message: message_type,
+            detail: format!(
+                "its header (protocolVersion {}, messageID {}) does not announce a {message_type}",
+                header.protocol_version, header.message_id
+            ),
+        });
+    }
     let encoded = match message {
         ItsMessage::Cam(cam) => rasn::uper::encode(cam.as_ref()),
         ItsMessage::CpmV1(cpm) => rasn::uper::encode(cpm.as_ref()),

@@ -213,3 +213,33 @@ fn fuzz_regressions_are_typed_errors() {
     }
     assert_eq!(count, 2);
 }
+
+/// A message whose header announces another edition (or none) is not encoded: `decode` would
+/// not read the bytes back as it (found by the `json_encode` fuzz target: a CAM of
+/// protocolVersion 4 encoded, and its bytes did not decode).
+#[test]
+fn a_header_that_announces_another_message_is_not_encoded() {
+    let decoded: Vec<_> = fixtures()
+        .into_iter()
+        .map(|(name, bytes)| (name, decode(&bytes).expect("a fixture decodes")))
+        .collect();
+    for (name, message) in &decoded {
+        let mut relabelled = message.clone();
+        match &mut relabelled {
+            v2xgw_codec::ItsMessage::Cam(cam) => cam.header.protocol_version = 4,
+            v2xgw_codec::ItsMessage::Denm(denm) => denm.header.protocol_version = 1,
+            v2xgw_codec::ItsMessage::CpmV1(cpm) => cpm.header.protocol_version = 2,
+            v2xgw_codec::ItsMessage::CpmV2(cpm) => cpm.header.protocol_version.0 = 1,
+        }
+        let error = v2xgw_codec::encode(&relabelled).expect_err(name);
+        assert_eq!(error.message, message.message_type(), "{name}");
+        assert!(
+            error.detail.contains("does not announce"),
+            "{name}: {error}"
+        );
+        // The message as decoded still encodes to bytes that decode to it.
+        let bytes = v2xgw_codec::encode(message).expect(name);
+        assert_eq!(&decode(&bytes).expect(name), message, "{name}");
+    }
+    assert!(decoded.len() >= 4);
+}
