@@ -14,7 +14,7 @@ use common::daemon::{
     assert_matches_replay, datagrams, feed, free_udp_port, listen, planner_objects, planner_socket,
     Daemon,
 };
-use common::{bad_datagrams, capture_datagrams, interleave, pdu_offset, repo, Slot};
+use common::{bad_datagrams, capture_datagrams, fused_objects, interleave, pdu_offset, repo, Slot};
 
 fn assert_accounted(status: &Value, sent: usize) {
     assert_eq!(status["received"], sent as u64, "{status}");
@@ -374,9 +374,7 @@ fn settled(daemon: &Daemon) -> Value {
 fn ndjson_objects(path: &Path) -> Vec<Value> {
     let text = std::fs::read_to_string(path).expect("NDJSON output");
     assert!(text.is_empty() || text.ends_with('\n'), "a cut last line");
-    text.lines()
-        .map(|line| serde_json::from_str(line).expect("a whole JSON line"))
-        .collect()
+    fused_objects(&text)
 }
 
 #[test]

@@ -84,14 +84,14 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
     let made = Instant::now();
     let datagrams = make_load(args)?;
     let made_s = made.elapsed().as_secs_f64();
-    let planner = args.planner.map(PlannerListener::start).transpose()?;
+    let planner = args.planner.map(listen_to_planner).transpose()?;
     let before = args.metrics.map(super::status::fetch).transpose()?;
-    let sampler = Sampler::start(args.pid, args.metrics);
+    let sampler = sample(args.pid, args.metrics);
     let sent = send(&datagrams, args.to)?;
     std::thread::sleep(Duration::from_secs_f64(args.drain_s));
     let samples = sampler.stop();
     let after = args.metrics.map(super::status::fetch).transpose()?;
-    let received = planner.map(PlannerListener::stop).unwrap_or_default();
+    let received = planner.map(Collector::stop).unwrap_or_default();
     let send_s = sent.last().zip(sent.first()).map_or(0.0, |(last, first)| {
         last.duration_since(*first).as_secs_f64()
     });
@@ -188,49 +188,56 @@ fn send(datagrams: &[Datagram], to: SocketAddr) -> anyhow::Result<Vec<Instant>> 
     Ok(sent)
 }
 
-/// Receives planner datagrams on a thread: when each came, and its object's `time_its_ms`.
-struct PlannerListener {
+/// A thread that collects until it is told to stop, then hands over what it collected.
+struct Collector<T> {
     stop: Arc<AtomicBool>,
-    thread: JoinHandle<Vec<(Instant, f64)>>,
+    thread: JoinHandle<Vec<T>>,
 }
 
-impl PlannerListener {
-    fn start(address: SocketAddr) -> anyhow::Result<Self> {
-        let socket = socket2::Socket::new(
-            socket2::Domain::for_address(address),
-            socket2::Type::DGRAM,
-            None,
-        )?;
-        // A step's objects come at once, about 11 kB each (capped by net.core.rmem_max).
-        socket.set_recv_buffer_size(16 << 20)?;
-        socket
-            .bind(&address.into())
-            .with_context(|| format!("binding {address}"))?;
-        let socket = UdpSocket::from(socket);
-        socket.set_read_timeout(Some(Duration::from_millis(100)))?;
+impl<T: Send + 'static> Collector<T> {
+    /// Runs `collect` on a thread; it returns once the flag it is given is set.
+    fn spawn(collect: impl FnOnce(&AtomicBool) -> Vec<T> + Send + 'static) -> Self {
         let stop = Arc::new(AtomicBool::new(false));
         let stopped = Arc::clone(&stop);
-        let thread = std::thread::spawn(move || {
-            let mut received = Vec::new();
-            let mut buffer = vec![0u8; 65_536];
-            while !stopped.load(Ordering::Relaxed) {
-                let Ok(n) = socket.recv(&mut buffer) else {
-                    continue;
-                };
-                let at = Instant::now();
-                if let Some(time) = object_time_its_ms(&buffer[..n]) {
-                    received.push((at, time));
-                }
-            }
-            received
-        });
-        Ok(Self { stop, thread })
+        let thread = std::thread::spawn(move || collect(&stopped));
+        Self { stop, thread }
     }
 
-    fn stop(self) -> Vec<(Instant, f64)> {
+    /// Stops the thread and returns what it collected.
+    fn stop(self) -> Vec<T> {
         self.stop.store(true, Ordering::Relaxed);
         self.thread.join().unwrap_or_default()
     }
+}
+
+/// Receives planner datagrams on a thread: when each came, and its object's `time_its_ms`.
+fn listen_to_planner(address: SocketAddr) -> anyhow::Result<Collector<(Instant, f64)>> {
+    let socket = socket2::Socket::new(
+        socket2::Domain::for_address(address),
+        socket2::Type::DGRAM,
+        None,
+    )?;
+    // A step's objects come at once, about 11 kB each (capped by net.core.rmem_max).
+    socket.set_recv_buffer_size(16 << 20)?;
+    socket
+        .bind(&address.into())
+        .with_context(|| format!("binding {address}"))?;
+    let socket = UdpSocket::from(socket);
+    socket.set_read_timeout(Some(Duration::from_millis(100)))?;
+    Ok(Collector::spawn(move |stopped| {
+        let mut received = Vec::new();
+        let mut buffer = vec![0u8; 65_536];
+        while !stopped.load(Ordering::Relaxed) {
+            let Ok(n) = socket.recv(&mut buffer) else {
+                continue;
+            };
+            let at = Instant::now();
+            if let Some(time) = object_time_its_ms(&buffer[..n]) {
+                received.push((at, time));
+            }
+        }
+        received
+    }))
 }
 
 /// The `time_its_ms` of a planner datagram's object, read without parsing the rest.
@@ -314,44 +321,29 @@ struct Sample {
 }
 
 /// Samples the daemon once a second on a thread.
-struct Sampler {
-    stop: Arc<AtomicBool>,
-    thread: JoinHandle<Vec<Sample>>,
-}
-
-impl Sampler {
-    fn start(pid: Option<u32>, metrics: Option<SocketAddr>) -> Self {
-        let stop = Arc::new(AtomicBool::new(false));
-        let stopped = Arc::clone(&stop);
-        let thread = std::thread::spawn(move || {
-            let take = || Sample {
-                cpu_s: pid.and_then(cpu_s),
-                rss_mib: pid.and_then(rss_mib),
-                fds: pid.and_then(|p| {
-                    Some(std::fs::read_dir(format!("/proc/{p}/fd")).ok()?.count() as u64)
-                }),
-                tracks: metrics
-                    .and_then(|m| super::status::fetch(m).ok())
-                    .and_then(|s| s["tracks"].as_u64()),
-            };
-            let mut samples = vec![take()];
-            let mut next = Instant::now();
-            while !stopped.load(Ordering::Relaxed) {
-                next += Duration::from_secs(1);
-                while Instant::now() < next && !stopped.load(Ordering::Relaxed) {
-                    std::thread::sleep(Duration::from_millis(20));
-                }
-                samples.push(take());
+fn sample(pid: Option<u32>, metrics: Option<SocketAddr>) -> Collector<Sample> {
+    Collector::spawn(move |stopped| {
+        let take = || Sample {
+            cpu_s: pid.and_then(cpu_s),
+            rss_mib: pid.and_then(rss_mib),
+            fds: pid.and_then(|p| {
+                Some(std::fs::read_dir(format!("/proc/{p}/fd")).ok()?.count() as u64)
+            }),
+            tracks: metrics
+                .and_then(|m| super::status::fetch(m).ok())
+                .and_then(|s| s["tracks"].as_u64()),
+        };
+        let mut samples = vec![take()];
+        let mut next = Instant::now();
+        while !stopped.load(Ordering::Relaxed) {
+            next += Duration::from_secs(1);
+            while Instant::now() < next && !stopped.load(Ordering::Relaxed) {
+                std::thread::sleep(Duration::from_millis(20));
             }
-            samples
-        });
-        Self { stop, thread }
-    }
-
-    fn stop(self) -> Vec<Sample> {
-        self.stop.store(true, Ordering::Relaxed);
-        self.thread.join().unwrap_or_default()
-    }
+            samples.push(take());
+        }
+        samples
+    })
 }
 
 /// User plus system CPU time of process `pid`, s (/proc/PID/stat fields 14 and 15).
