@@ -15,8 +15,10 @@
 
 use std::collections::{BTreeMap, HashSet};
 
+use crate::candidates::{overlapping_pairs, PlaneBox};
 use crate::error::{EstimatorError, Result};
 use crate::intersect::intersects;
+use crate::lp::MARGIN_TOLERANCE;
 use crate::track::TrackKey;
 use crate::zonotope::Zonotope;
 
@@ -43,7 +45,7 @@ pub struct Group {
 pub struct Association {
     /// The groups, ordered by their smallest member key.
     pub groups: Vec<Group>,
-    /// Pairs tested (different sources only).
+    /// Pairs tested (different sources, compatible, position hulls overlapping).
     pub pairs_tested: usize,
     /// Pairs decided by a pre-check (interval hull, centre direction, least norm), without
     /// the exact test.
@@ -171,27 +173,33 @@ fn group(estimates: &[Estimate], compatible: &dyn Fn(usize, usize) -> bool) -> R
     for (r, &i) in by_key.iter().enumerate() {
         rank[i] = r;
     }
-    let mut meets = vec![vec![false; n]; n];
+    // Only pairs whose position hulls overlap can intersect (the broad phase); the hulls are
+    // widened by the tolerance `intersects` accepts, so that no pair it would call
+    // intersecting is left out.
+    let boxes: Vec<PlaneBox> = estimates.iter().map(|e| position_box(&e.set)).collect();
+    let mut neighbours: Vec<Vec<usize>> = vec![Vec::new(); n];
     let mut edges: Vec<(f64, usize, usize)> = Vec::new();
     let (mut tested, mut prechecked) = (0, 0);
-    for a in 0..n {
-        for b in (a + 1)..n {
-            if estimates[a].key.source == estimates[b].key.source || !compatible(a, b) {
-                continue;
-            }
-            let r = intersects(&estimates[a].set, &estimates[b].set)?;
-            tested += 1;
-            if r.decided_by.is_precheck() {
-                prechecked += 1;
-            }
-            if r.intersects {
-                meets[a][b] = true;
-                meets[b][a] = true;
-                let (lo, hi) = if rank[a] < rank[b] { (a, b) } else { (b, a) };
-                edges.push((r.margin, lo, hi));
-            }
+    for (a, b) in overlapping_pairs(&boxes) {
+        if estimates[a].key.source == estimates[b].key.source || !compatible(a, b) {
+            continue;
+        }
+        let r = intersects(&estimates[a].set, &estimates[b].set)?;
+        tested += 1;
+        if r.decided_by.is_precheck() {
+            prechecked += 1;
+        }
+        if r.intersects {
+            neighbours[a].push(b);
+            neighbours[b].push(a);
+            let (lo, hi) = if rank[a] < rank[b] { (a, b) } else { (b, a) };
+            edges.push((r.margin, lo, hi));
         }
     }
+    for list in &mut neighbours {
+        list.sort_unstable();
+    }
+    let meets = |i: usize, j: usize| neighbours[i].binary_search(&j).is_ok();
     edges.sort_by(|x, y| {
         x.0.total_cmp(&y.0)
             .then(rank[x.1].cmp(&rank[y.1]))
@@ -212,7 +220,7 @@ fn group(estimates: &[Estimate], compatible: &dyn Fn(usize, usize) -> bool) -> R
         });
         let all_meet = members[ga]
             .iter()
-            .all(|&i| members[gb].iter().all(|&j| meets[i][j]));
+            .all(|&i| members[gb].iter().all(|&j| meets(i, j)));
         if sources_clash || !all_meet {
             continue;
         }
@@ -227,16 +235,26 @@ fn group(estimates: &[Estimate], compatible: &dyn Fn(usize, usize) -> bool) -> R
         m.sort_by_key(|&i| rank[i]);
     }
     groups.sort_by_key(|m| rank[m[0]]);
-    let neighbours = meets
-        .iter()
-        .map(|row| (0..n).filter(|&j| row[j]).collect())
-        .collect();
     Ok(Grouping {
         members: groups,
         pairs_tested: tested,
         decided_by_precheck: prechecked,
         neighbours,
     })
+}
+
+/// The interval hull of `set` over its first two coordinates (unbounded where it has fewer),
+/// each half-width widened by the tolerance [`intersects`] accepts and a relative 1e-9 more
+/// for rounding.
+fn position_box(set: &Zonotope) -> PlaneBox {
+    let widen = (1.0 + MARGIN_TOLERANCE) * (1.0 + 1e-9);
+    let (c, r) = (set.center(), set.radius_box());
+    let (mut lo, mut hi) = ([f64::NEG_INFINITY; 2], [f64::INFINITY; 2]);
+    for k in 0..c.len().min(2) {
+        lo[k] = c[k] - r[k] * widen;
+        hi[k] = c[k] + r[k] * widen;
+    }
+    PlaneBox { lo, hi }
 }
 
 #[cfg(test)]

@@ -23,6 +23,7 @@
 #![warn(missing_docs)]
 
 pub mod associate;
+pub mod candidates;
 mod contains;
 pub mod error;
 mod facets;
