@@ -11,8 +11,8 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 
 use common::daemon::{
-    assert_matches_replay, datagrams, feed, free_udp_port, listen, planner_objects, planner_socket,
-    Daemon,
+    assert_matches_compact_replay, assert_matches_replay, datagrams, feed, free_udp_port, listen,
+    planner_objects, planner_socket, Daemon,
 };
 use common::{bad_datagrams, capture_datagrams, fused_objects, interleave, pdu_offset, repo, Slot};
 
@@ -43,6 +43,33 @@ fn unicast_daemon_publishes_what_replay_prints_and_accounts_for_every_datagram()
     assert_accounted(&status, datagrams.len());
     daemon.stop();
     assert_matches_replay(planner_objects(&received), datagrams.len());
+}
+
+#[test]
+fn the_planner_gets_the_compact_form_one_ethernet_frame_per_road_user() {
+    let planner = planner_socket();
+    let planner_addr = planner.local_addr().expect("addr");
+    let received = listen(planner);
+    let port = free_udp_port();
+    let daemon = Daemon::start_compact(
+        "compact",
+        &format!("bind = \"127.0.0.1:{port}\""),
+        planner_addr,
+    );
+    let datagrams = datagrams();
+    feed(&daemon, port, &datagrams, datagrams.len());
+    daemon.stop();
+    std::thread::sleep(Duration::from_millis(200));
+    let payloads: Vec<Vec<u8>> = received.try_iter().collect();
+    assert!(!payloads.is_empty());
+    let largest = payloads.iter().map(Vec::len).max().unwrap_or(0);
+    assert!(largest <= 1200, "a planner datagram of {largest} bytes");
+    let objects: Vec<Value> = payloads
+        .iter()
+        .map(|p| serde_json::from_slice(p).expect("planner datagram is JSON"))
+        .collect();
+    assert!(objects.iter().all(|o| o["frame"] == "ego"));
+    assert_matches_compact_replay(objects, datagrams.len());
 }
 
 #[test]

@@ -11,6 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use v2xgw_codec::link::capture::{read_capture, CapturedFrame};
 
+use v2xgw::outputs::compact::compact_json;
 use v2xgw::outputs::ndjson::NdjsonSink;
 use v2xgw::outputs::object_json;
 use v2xgw::pipeline::{Pipeline, Publication};
@@ -35,6 +36,19 @@ pub struct Args {
     /// `outputs.per_source_sets` (for `v2xgw evaluate` per source).
     #[arg(long)]
     per_source_sets: bool,
+    /// The form of each object written: `full` (the NDJSON output's) or `compact` (what the
+    /// planner receives by default).
+    #[arg(long, value_enum, default_value = "full")]
+    form: Form,
+}
+
+/// The form of the objects `v2xgw replay` writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Form {
+    /// `docs/fused-object.schema.json`.
+    Full,
+    /// `docs/planner-object.schema.json`.
+    Compact,
 }
 
 /// Replay pacing.
@@ -92,7 +106,7 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
         match pipeline.ingest_frame(frame) {
             Some(ingested) => {
                 for publication in &ingested.publications {
-                    write(&mut sink, publication, &mut summary)?;
+                    write(&mut sink, publication, args.form, &mut summary)?;
                 }
             }
             None => summary.frames_not_obu += 1,
@@ -100,7 +114,7 @@ pub fn run(args: &Args) -> anyhow::Result<bool> {
         progress.inc(1);
     }
     if let Some(publication) = pipeline.flush() {
-        write(&mut sink, &publication, &mut summary)?;
+        write(&mut sink, &publication, args.form, &mut summary)?;
     }
     sink.flush()?;
     progress.finish_and_clear();
@@ -133,12 +147,16 @@ struct ReplaySummary {
 fn write(
     sink: &mut NdjsonSink,
     publication: &Publication,
+    form: Form,
     summary: &mut ReplaySummary,
 ) -> anyhow::Result<()> {
     summary.publications += 1;
     for object in &publication.objects {
         summary.objects += 1;
-        sink.write_line(object_json(object).get())?;
+        match form {
+            Form::Full => sink.write_line(object_json(object).get())?,
+            Form::Compact => sink.write_line(&compact_json(object).map_err(anyhow::Error::msg)?)?,
+        }
     }
     Ok(())
 }

@@ -223,12 +223,27 @@ pub struct Outputs {
     pub rotate_bytes: Option<u64>,
     /// Planner address `ip:port` for JSON datagrams, if any.
     pub planner: Option<String>,
+    /// The form of the planner datagrams.
+    #[serde(default)]
+    pub planner_form: PlannerForm,
     /// Whether each source of a published road user carries its own track's state and
     /// occupancy sets (`sources[].sets`).
     #[serde(default)]
     pub per_source_sets: bool,
     /// The fused road users to an MQTT broker, if any.
     pub mqtt: Option<MqttOutput>,
+}
+
+/// The form of a planner datagram.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlannerForm {
+    /// What a planner acts on, in the ego frame, at millimetre precision, in one Ethernet
+    /// frame (`docs/planner-object.schema.json`).
+    #[default]
+    Compact,
+    /// The NDJSON line's object, with every set's generators (`docs/fused-object.schema.json`).
+    Full,
 }
 
 /// `[outputs.mqtt]`: the MQTT uplink (its-client's topic layout).

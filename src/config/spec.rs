@@ -219,6 +219,9 @@ pub const LOG_LEVELS: &[&str] = &["error", "warn", "info", "debug", "trace"];
 /// The formats of `log.format`, as written in TOML.
 pub const LOG_FORMATS: &[&str] = &["text", "json"];
 
+/// The forms of `outputs.planner_form`, as written in TOML.
+pub const PLANNER_FORMS: &[&str] = &["compact", "full"];
+
 /// The policies of `security.policy`, as written in TOML.
 pub const SIGNATURE_POLICIES: &[&str] = &["off", "log", "enforce"];
 
@@ -650,7 +653,7 @@ pub const KEYS: &[KeySpec] = &[
         "outputs",
         Kind::Table(
             "an [outputs] table with ndjson and optionally rotate_bytes, planner, \
-             per_source_sets and mqtt",
+             planner_form, per_source_sets and mqtt",
         ),
         "where fused objects go",
     ),
@@ -671,6 +674,11 @@ pub const KEYS: &[KeySpec] = &[
         "outputs.planner",
         Kind::Text("`ip:port` with a host address and port 1..65535, e.g. \"127.0.0.1:7950\""),
         "where fused objects are sent as JSON datagrams",
+    ),
+    key(
+        "outputs.planner_form",
+        Kind::Choice(PLANNER_FORMS),
+        "the form of the planner datagrams",
     ),
     key(
         "outputs.per_source_sets",

@@ -10,7 +10,7 @@ use toml::de::{DeTable, DeValue};
 use v2xgw_codec::link::Framing;
 
 use super::locate::KeyPath;
-use super::schema::{LogFormat, LogLevel, PoseSource};
+use super::schema::{LogFormat, LogLevel, PlannerForm, PoseSource};
 use super::*;
 
 const EXAMPLE: &str = include_str!("../../config/v2xgw.toml");
@@ -273,6 +273,9 @@ fn the_spec_choices_are_the_schema_enums() {
     }
     for name in spec::LOG_FORMATS {
         assert!(parse::<LogFormat>(name).is_ok(), "{name}");
+    }
+    for name in spec::PLANNER_FORMS {
+        assert!(parse::<PlannerForm>(name).is_ok(), "{name}");
     }
     assert!(parse::<PoseSource>("gps").is_err());
 }

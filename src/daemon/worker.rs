@@ -73,7 +73,7 @@ impl Outputs {
             .outputs
             .planner
             .as_deref()
-            .map(PlannerSender::open)
+            .map(|address| PlannerSender::open(address, config.outputs.planner_form))
             .transpose()?;
         let mqtt = config
             .outputs
@@ -115,7 +115,7 @@ impl Outputs {
                 self.ndjson_failed(&lost);
             }
             let failed = self.planner.as_ref().and_then(|planner| {
-                let error = planner.send(json.get()).err()?;
+                let error = planner.send(object, &json).err()?;
                 Some((error, planner.target()))
             });
             if let Some((e, target)) = failed {

@@ -1,7 +1,9 @@
 //! Where fused objects go: NDJSON (stdout, or a file rotated by size), JSON datagrams to
-//! the planner and an MQTT broker. One JSON object per fused road user, the same in all
-//! three (see `docs/fused-object.schema.json`; MQTT wraps it in an envelope).
+//! the planner and an MQTT broker. One JSON object per fused road user: the full form in
+//! NDJSON and MQTT (`docs/fused-object.schema.json`; MQTT wraps it in an envelope), the
+//! compact one ([`compact`], `docs/planner-object.schema.json`) or the full one to the planner.
 
+pub mod compact;
 pub mod mqtt;
 pub mod ndjson;
 pub mod planner;

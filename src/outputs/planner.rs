@@ -1,8 +1,13 @@
-//! The planner output: one UDP datagram of JSON per fused road user.
+//! The planner output: one UDP datagram of JSON per fused road user, in the configured form.
 
 use std::net::{SocketAddr, UdpSocket};
 
 use anyhow::Context;
+use serde_json::value::RawValue;
+
+use super::compact::compact_json;
+use crate::config::PlannerForm;
+use crate::pipeline::publish::FusedObject;
 
 /// A UDP socket bound to an ephemeral port of the target's family and connected to the
 /// planner, so that the kernel reports what ICMP says of it (port unreachable: the next send
@@ -11,11 +16,12 @@ use anyhow::Context;
 pub struct PlannerSender {
     socket: UdpSocket,
     target: SocketAddr,
+    form: PlannerForm,
 }
 
 impl PlannerSender {
-    /// A sender to `address` (`ip:port`).
-    pub fn open(address: &str) -> anyhow::Result<Self> {
+    /// A sender of `form` datagrams to `address` (`ip:port`).
+    pub fn open(address: &str, form: PlannerForm) -> anyhow::Result<Self> {
         let target: SocketAddr = address
             .parse()
             .with_context(|| format!("outputs.planner `{address}`"))?;
@@ -26,7 +32,11 @@ impl PlannerSender {
         };
         let socket = UdpSocket::bind(local)?;
         socket.connect(target)?;
-        Ok(Self { socket, target })
+        Ok(Self {
+            socket,
+            target,
+            form,
+        })
     }
 
     /// The planner's address.
@@ -34,8 +44,16 @@ impl PlannerSender {
         self.target
     }
 
-    /// Sends one object's JSON as one datagram (never blocks on a full peer: UDP).
-    pub fn send(&self, json: &str) -> std::io::Result<()> {
-        self.socket.send(json.as_bytes()).map(drop)
+    /// Sends `object` (whose full form is `full`) as one datagram (never blocks on a full
+    /// peer: UDP).
+    pub fn send(&self, object: &FusedObject, full: &RawValue) -> std::io::Result<()> {
+        let sent = match self.form {
+            PlannerForm::Full => self.socket.send(full.get().as_bytes()),
+            PlannerForm::Compact => {
+                let compact = compact_json(object).map_err(std::io::Error::other)?;
+                self.socket.send(compact.as_bytes())
+            }
+        };
+        sent.map(drop)
     }
 }

@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
-use super::{capture_datagrams, fused_objects, replay, repo, v2xgw};
+use super::{capture_datagrams, fused_objects, repo, v2xgw};
 
 pub const CAPTURE: &str = "fixtures/scenario/occluded_crossing.pcap";
 pub const CONFIG: &str = "config/v2xgw.toml";
@@ -55,7 +55,7 @@ impl Drop for Daemon {
 
 impl Daemon {
     /// Starts `v2xgw run` with the example config, its input bound as `input` (a TOML
-    /// fragment replacing the `bind = ...` line), publishing to `planner`. The tests send a
+    /// fragment replacing the `bind = ...` line), publishing the full form to `planner`. The tests send a
     /// capture's 10 s in milliseconds, so each station's rate is not limited unless `input`
     /// sets `station_rate_hz`.
     pub fn start(name: &str, input: &str, planner: SocketAddr) -> Daemon {
@@ -73,6 +73,24 @@ impl Daemon {
         name: &str,
         input: &str,
         planner: SocketAddr,
+        tables: &str,
+        env: &[(&str, &std::ffi::OsStr)],
+        ndjson: Option<&std::path::Path>,
+    ) -> Daemon {
+        Self::launch(name, input, planner, "full", tables, env, ndjson)
+    }
+
+    /// [`Daemon::start`], sending the planner the compact form (the example configuration's
+    /// default) instead of the full one the other tests compare with the replay's NDJSON.
+    pub fn start_compact(name: &str, input: &str, planner: SocketAddr) -> Daemon {
+        Self::launch(name, input, planner, "compact", "", &[], None)
+    }
+
+    fn launch(
+        name: &str,
+        input: &str,
+        planner: SocketAddr,
+        planner_form: &str,
         tables: &str,
         env: &[(&str, &std::ffi::OsStr)],
         ndjson: Option<&std::path::Path>,
@@ -95,6 +113,10 @@ impl Daemon {
             .replace(
                 "planner = \"127.0.0.1:7950\"",
                 &format!("planner = \"{planner}\""),
+            )
+            .replace(
+                "# planner_form = \"compact\"",
+                &format!("planner_form = \"{planner_form}\""),
             )
             .replace("level = \"info\"", "level = \"warn\"")
             .replace(
@@ -228,7 +250,18 @@ pub fn by_time(objects: Vec<Value>) -> BTreeMap<String, Vec<Value>> {
 /// Every step the replay published before its final flush, up to the step due at the last
 /// datagram sent, must be in the daemon's output with the same objects, byte for byte.
 pub fn assert_matches_replay(run: Vec<Value>, sent: usize) {
-    let replayed = replay(CAPTURE, CONFIG);
+    assert_matches_replay_in(run, sent, "full");
+}
+
+/// [`assert_matches_replay`] for the planner's compact form (`v2xgw replay --form compact`).
+pub fn assert_matches_compact_replay(run: Vec<Value>, sent: usize) {
+    assert_matches_replay_in(run, sent, "compact");
+}
+
+fn assert_matches_replay_in(run: Vec<Value>, sent: usize, form: &str) {
+    let replayed = v2xgw(&[
+        "replay", CAPTURE, "--config", CONFIG, "--ndjson", "-", "--form", form,
+    ]);
     assert!(replayed.status.success(), "{}", replayed.stderr);
     let mut expected = by_time(fused_objects(&replayed.stdout));
     expected.pop_last(); // the flush at the end of the capture
