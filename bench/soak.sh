@@ -17,13 +17,18 @@ base=${SOAK_PORT_BASE:-$((20000 + ($$ % 4000) * 10))}
 dir=$(mktemp -d)
 pid=
 trap '[ -n "$pid" ] && kill "$pid" 2>/dev/null; rm -rf "$dir"' EXIT
-# The NDJSON output rotates at 64 MiB; a track per station and per perceived object.
+# The NDJSON output rotates at 64 MiB; a track per station and per perceived object; each
+# station may send twice its share of the rate (at least the default 100 a second), so that
+# the per-station limit measures nothing here.
+per_station=$(( (rate + stations - 1) / stations * 2 ))
+[ "$per_station" -ge 100 ] || per_station=100
 sed -e "s|bind = \"0.0.0.0:7943\"|bind = \"127.0.0.1:$((base + 1))\"|" \
     -e "s|planner = \"127.0.0.1:7950\"|planner = \"127.0.0.1:$((base + 2))\"|" \
     -e "s|listen = \"127.0.0.1:9187\"|listen = \"127.0.0.1:$((base + 3))\"|" \
     -e 's|level = "info"|level = "warn"|' \
     -e "s|ndjson = \"stdout\"|ndjson = \"$dir/out.ndjson\"\nrotate_bytes = 67108864|" \
     -e 's|max_objects = 256|max_objects = 4096|' \
+    -e "s|# station_rate_hz = 100|station_rate_hz = $per_station|" \
     config/v2xgw.toml > "$dir/v2xgw.toml"
 "$bin" run --config "$dir/v2xgw.toml" 2>"$dir/daemon.log" &
 pid=$!

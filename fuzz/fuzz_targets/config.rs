@@ -1,18 +1,6 @@
-//! Fuzz target: any text through the daemon's configuration loader (`v2xgw check-config`,
-//! `run` and SIGHUP use it): a configuration or at least one error, each with its place, and
-//! never a panic.
+//! Fuzz target `config`: `v2xgw_fuzz::config_loads_or_says_why` on what libFuzzer makes.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else {
-        return;
-    };
-    if let Err(errors) = v2xgw::config::load("fuzz.toml", text) {
-        assert!(!errors.is_empty(), "a refusal says why");
-        for error in &errors {
-            let _ = error.to_string();
-        }
-    }
-});
+fuzz_target!(|data: &[u8]| v2xgw_fuzz::config_loads_or_says_why(data));
