@@ -8,6 +8,7 @@ mod records;
 
 use std::collections::BTreeMap;
 
+use v2xgw_estimator::candidates::{overlapping_pairs, PlaneBox};
 use v2xgw_estimator::{
     fuse, intersects, occupancy, Associator, Estimate, Footprint, FusedFrom, FusionOptions, Group,
     HeadingInterval, IntervalHull, LengthInterval, TrackKey, Zonotope, POSITION_COORDS,
@@ -353,6 +354,7 @@ fn conflicts(
         }
     }
     let hulls: Vec<IntervalHull> = estimates.iter().map(|e| e.set.interval_hull()).collect();
+    let near_tracks = near_tracks(&hulls, near_m);
     let index: BTreeMap<&TrackKey, usize> = keys.iter().enumerate().map(|(i, k)| (k, i)).collect();
     let ego = context
         .ego_track
@@ -396,12 +398,13 @@ fn conflicts(
                 (true, !meets)
             } else {
                 // The near, better-backed road users: set, entry and heading of each.
-                let mut others: Vec<(&Zonotope, &TrackEntry, &HeadingInterval)> = (0..keys.len())
+                let mut others: Vec<(&Zonotope, &TrackEntry, &HeadingInterval)> = near_tracks[i]
+                    .iter()
+                    .copied()
                     .filter(|&j| {
                         keys[j].source != source
                             && backing[j] > own_backing
                             && step.entries[j].class == step.entries[i].class
-                            && near(&hulls[j])
                     })
                     .map(|j| (&estimates[j].set, step.entries[j], &step.headings[j]))
                     .collect();
@@ -439,6 +442,33 @@ fn conflicts(
         }
     }
     Ok(evidence)
+}
+
+/// Per track, the others whose position boxes are less than `near_m` apart from its own, in
+/// index order. The boxes grown by half of `near_m` overlap for every such pair (each
+/// coordinate's gap is at most the distance), so the broad phase finds them all without
+/// comparing every pair of tracks.
+fn near_tracks(hulls: &[IntervalHull], near_m: f64) -> Vec<Vec<usize>> {
+    let half = near_m / 2.0;
+    let [x, y] = POSITION_COORDS;
+    let boxes: Vec<PlaneBox> = hulls
+        .iter()
+        .map(|h| PlaneBox {
+            lo: [h.lo[x] - half, h.lo[y] - half],
+            hi: [h.hi[x] + half, h.hi[y] + half],
+        })
+        .collect();
+    let mut near = vec![Vec::new(); hulls.len()];
+    for (a, b) in overlapping_pairs(&boxes) {
+        if hulls[a].distance_over(&hulls[b], &POSITION_COORDS) < near_m {
+            near[a].push(b);
+            near[b].push(a);
+        }
+    }
+    for list in &mut near {
+        list.sort_unstable();
+    }
+    near
 }
 
 /// Necessary conditions, besides intersecting state sets, for two tracks to be one road user:
