@@ -8,16 +8,14 @@ mod common;
 
 use serde_json::Value;
 
-use common::{fused_objects, repo, v2xgw, zonotope};
+use common::{fused_objects, replay_in_form, repo, zonotope};
 
 const CAPTURE: &str = "fixtures/scenario/occluded_crossing.pcap";
 const CONFIG: &str = "config/v2xgw.toml";
 
 /// The replay's objects in `form`, with the byte length of each line.
 fn replay(form: &str) -> Vec<(usize, Value)> {
-    let output = v2xgw(&[
-        "replay", CAPTURE, "--config", CONFIG, "--ndjson", "-", "--form", form,
-    ]);
+    let output = replay_in_form(CAPTURE, CONFIG, form);
     assert!(output.status.success(), "{}", output.stderr);
     output
         .stdout

@@ -130,15 +130,19 @@ impl CompactSource {
     }
 }
 
+/// The zonotope a published set's centre and generator columns describe.
+fn zonotope(centre: &[f64], generators: &[&[f64]]) -> Result<Zonotope, String> {
+    Zonotope::from_columns(centre, generators).map_err(|e| e.to_string())
+}
+
 /// The interval hull of a published 3-D state set, rounded outward.
 fn interval_hull(set: &SetRecord) -> Result<[[f64; 2]; 3], String> {
-    if set.centre.len() != 3 || set.generators.iter().any(|g| g.len() != 3) {
+    let columns: Vec<&[f64]> = set.generators.iter().map(Vec::as_slice).collect();
+    let hull = zonotope(&set.centre, &columns)?.interval_hull();
+    if hull.lo.len() != 3 {
         return Err("a state set that is not 3-D".to_owned());
     }
-    Ok(std::array::from_fn(|k| {
-        let radius: f64 = set.generators.iter().map(|g| g[k].abs()).sum();
-        outward([set.centre[k] - radius, set.centre[k] + radius])
-    }))
+    Ok(std::array::from_fn(|k| outward([hull.lo[k], hull.hi[k]])))
 }
 
 /// The vertices of `area` grown by [`POLYGON_MARGIN_M`], cut to [`MAX_POLYGON_VERTICES`] by
@@ -153,7 +157,7 @@ fn polygon(area: &AreaRecord) -> Result<Vec<[f64; 2]>, String> {
             [0.0, POLYGON_MARGIN_M].as_slice(),
         ])
         .collect::<Vec<&[f64]>>();
-    let grown = Zonotope::from_columns(&area.centre, &columns).map_err(|e| e.to_string())?;
+    let grown = zonotope(&area.centre, &columns)?;
     let vertices = enclose_with_fewer_vertices(
         grown.vertices_2d().map_err(|e| e.to_string())?,
         MAX_POLYGON_VERTICES,

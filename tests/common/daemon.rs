@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
-use super::{capture_datagrams, fused_objects, repo, v2xgw};
+use super::{capture_datagrams, fused_objects, replay_in_form, repo, v2xgw};
 
 pub const CAPTURE: &str = "fixtures/scenario/occluded_crossing.pcap";
 pub const CONFIG: &str = "config/v2xgw.toml";
@@ -259,9 +259,7 @@ pub fn assert_matches_compact_replay(run: Vec<Value>, sent: usize) {
 }
 
 fn assert_matches_replay_in(run: Vec<Value>, sent: usize, form: &str) {
-    let replayed = v2xgw(&[
-        "replay", CAPTURE, "--config", CONFIG, "--ndjson", "-", "--form", form,
-    ]);
+    let replayed = replay_in_form(CAPTURE, CONFIG, form);
     assert!(replayed.status.success(), "{}", replayed.stderr);
     let mut expected = by_time(fused_objects(&replayed.stdout));
     expected.pop_last(); // the flush at the end of the capture

@@ -79,6 +79,13 @@ pub fn replay(capture: &str, config: &str) -> Output {
     v2xgw(&["replay", capture, "--config", config, "--ndjson", "-"])
 }
 
+/// [`replay`] writing its objects in `form` (`full` or `compact`: `--form`).
+pub fn replay_in_form(capture: &str, config: &str, form: &str) -> Output {
+    v2xgw(&[
+        "replay", capture, "--config", config, "--ndjson", "-", "--form", form,
+    ])
+}
+
 /// The fused objects of NDJSON output.
 pub fn fused_objects(ndjson: &str) -> Vec<Value> {
     ndjson
