@@ -87,14 +87,16 @@ fn bench(c: &mut Criterion) {
                 || loaded.clone(),
                 |mut pipeline| {
                     let publication = pipeline.flush().expect("a step");
-                    publication
+                    let bytes = publication
                         .objects
                         .iter()
                         .map(|object| {
-                            object_json(object).get().len()
-                                + compact_json(object).expect("compact").len()
+                            object_json(object).len() + compact_json(object).expect("compact").len()
                         })
-                        .sum::<usize>()
+                        .sum::<usize>();
+                    // Returned, the copy is dropped after the clock stops: the daemon keeps
+                    // its pipeline.
+                    (pipeline, bytes)
                 },
                 BatchSize::LargeInput,
             )

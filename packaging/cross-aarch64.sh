@@ -16,7 +16,7 @@ export CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER=aarch64-linux-gnu-gcc
 packaging/build-deb.sh --target "$target" "$@"
 if command -v qemu-aarch64 >/dev/null 2>&1; then
   echo "== the arm64 binary under qemu-aarch64: replay of the bundled capture"
-  qemu-aarch64 -L /usr/aarch64-linux-gnu "target/$target/release/v2xgw" \
+  qemu-aarch64 -L /usr/aarch64-linux-gnu "target/$target/${V2XGW_DEB_PROFILE:-dist}/v2xgw" \
     replay fixtures/scenario/occluded_crossing.pcap --config config/v2xgw.toml 2>&1 >/dev/null \
     | tail -1 | grep -o '"balanced":[a-z]*\|"objects_published":[0-9]*' | paste -sd' '
 fi

@@ -154,7 +154,7 @@ fn write(
     for object in &publication.objects {
         summary.objects += 1;
         match form {
-            Form::Full => sink.write_line(object_json(object).get())?,
+            Form::Full => sink.write_line(&object_json(object))?,
             Form::Compact => sink.write_line(&compact_json(object).map_err(anyhow::Error::msg)?)?,
         }
     }

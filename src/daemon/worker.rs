@@ -111,7 +111,7 @@ impl Outputs {
     fn publish(&mut self, publication: &Publication, frame: Option<&LocalTangentFrame>) {
         for object in &publication.objects {
             let json = object_json(object);
-            if let Err(lost) = self.ndjson.write_line(json.get()) {
+            if let Err(lost) = self.ndjson.write_line(&json) {
                 self.ndjson_failed(&lost);
             }
             let failed = self.planner.as_ref().and_then(|planner| {

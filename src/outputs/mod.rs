@@ -9,15 +9,13 @@ pub mod ndjson;
 pub mod planner;
 
 use serde::Serialize;
-use serde_json::value::RawValue;
 
 use crate::pipeline::publish::FusedObject;
 
 /// The JSON of one fused object (one line of NDJSON, one planner datagram, the `message` of
 /// an MQTT envelope), serialised once for all of them.
-pub fn object_json(object: &FusedObject) -> Box<RawValue> {
-    // Serialising plain structs of numbers and strings cannot fail.
-    serde_json::value::to_raw_value(object).unwrap_or_else(|_| RawValue::NULL.to_owned())
+pub fn object_json(object: &FusedObject) -> String {
+    json_text(object)
 }
 
 /// The JSON text of `value`, a plain struct of numbers and strings (which cannot fail to

@@ -3,7 +3,6 @@
 use std::net::{SocketAddr, UdpSocket};
 
 use anyhow::Context;
-use serde_json::value::RawValue;
 
 use super::compact::compact_json;
 use crate::config::PlannerForm;
@@ -46,9 +45,9 @@ impl PlannerSender {
 
     /// Sends `object` (whose full form is `full`) as one datagram (never blocks on a full
     /// peer: UDP).
-    pub fn send(&self, object: &FusedObject, full: &RawValue) -> std::io::Result<()> {
+    pub fn send(&self, object: &FusedObject, full: &str) -> std::io::Result<()> {
         let sent = match self.form {
-            PlannerForm::Full => self.socket.send(full.get().as_bytes()),
+            PlannerForm::Full => self.socket.send(full.as_bytes()),
             PlannerForm::Compact => {
                 let compact = compact_json(object).map_err(std::io::Error::other)?;
                 self.socket.send(compact.as_bytes())

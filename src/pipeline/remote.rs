@@ -456,10 +456,9 @@ mod tests {
         }
         let object = last.expect("a publication").objects.remove(0);
         let frame = *pipeline.frame().unwrap();
-        let raw = crate::outputs::object_json(&object);
         let envelope =
-            crate::outputs::mqtt::message::FusedEnvelope::new(&object, &raw, "gateway-a", &frame);
-        let json = crate::outputs::json_text(&envelope);
+            crate::outputs::mqtt::message::FusedEnvelope::new(&object, "gateway-a", &frame);
+        let json = envelope.json(&crate::outputs::object_json(&object));
         (pipeline, serde_json::from_str(&json).unwrap())
     }
 

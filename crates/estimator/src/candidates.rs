@@ -6,8 +6,6 @@
 //! corner of the two hulls' overlap. With road users spread over a scene the cost is linear in
 //! the sets plus the candidate pairs, where testing every pair is quadratic.
 
-use std::collections::HashMap;
-
 /// A set's interval hull over the two coordinates the grid indexes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlaneBox {
@@ -42,7 +40,8 @@ pub fn overlapping_pairs(boxes: &[PlaneBox]) -> Vec<(usize, usize)> {
             .collect();
     };
     let cell_of = |v: f64| (v / cell).floor() as i64;
-    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    // (cell, box) for every cell each box covers, sorted: each cell's boxes are one run.
+    let mut entries: Vec<((i64, i64), usize)> = Vec::with_capacity(4 * boxes.len());
     let mut wide = vec![false; boxes.len()];
     for (i, b) in boxes.iter().enumerate() {
         let (x0, x1) = (cell_of(b.lo[0]), cell_of(b.hi[0]));
@@ -52,22 +51,22 @@ pub fn overlapping_pairs(boxes: &[PlaneBox]) -> Vec<(usize, usize)> {
             continue;
         }
         for x in x0..=x1 {
-            for y in y0..=y1 {
-                grid.entry((x, y)).or_default().push(i);
-            }
+            entries.extend((y0..=y1).map(|y| ((x, y), i)));
         }
     }
+    entries.sort_unstable();
     let mut pairs = Vec::new();
-    for (&(x, y), members) in &grid {
-        for (n, &a) in members.iter().enumerate() {
-            for &b in &members[n + 1..] {
+    for run in entries.chunk_by(|p, q| p.0 == q.0) {
+        let (x, y) = run[0].0;
+        for (n, &(_, a)) in run.iter().enumerate() {
+            for &(_, b) in &run[n + 1..] {
                 let (ba, bb) = (&boxes[a], &boxes[b]);
                 // The overlap's lower corner lies in exactly one cell: report the pair there.
                 if ba.overlaps(bb)
                     && cell_of(ba.lo[0].max(bb.lo[0])) == x
                     && cell_of(ba.lo[1].max(bb.lo[1])) == y
                 {
-                    pairs.push((a.min(b), a.max(b)));
+                    pairs.push((a, b));
                 }
             }
         }

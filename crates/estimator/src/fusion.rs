@@ -7,6 +7,8 @@
 //! is a point of <sum W_i c_i, [W_1 G_1, ..., W_n G_n]>. The choice of W_i only changes the
 //! size of the result.
 
+use std::borrow::Borrow;
+
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 use crate::error::{check_dim, check_finite, EstimatorError, Result};
@@ -80,7 +82,9 @@ pub struct Fusion {
 /// The result contains the intersection of the inputs, and the area of its position
 /// projection is never larger than the smallest input's: when the combination would be
 /// larger, the smallest input is returned instead.
-pub fn fuse(estimates: &[Zonotope], options: &FusionOptions) -> Result<Fusion> {
+pub fn fuse<Z: Borrow<Zonotope>>(estimates: &[Z], options: &FusionOptions) -> Result<Fusion> {
+    let estimates: Vec<&Zonotope> = estimates.iter().map(Borrow::borrow).collect();
+    let estimates = estimates.as_slice();
     let first = estimates
         .first()
         .ok_or(EstimatorError::Empty { what: "fuse" })?;
@@ -97,7 +101,7 @@ pub fn fuse(estimates: &[Zonotope], options: &FusionOptions) -> Result<Fusion> {
     }
     let areas = estimates
         .iter()
-        .map(position_area)
+        .map(|z| position_area(z))
         .collect::<Result<Vec<f64>>>()?;
     let (best, best_area) = areas
         .iter()
@@ -106,7 +110,7 @@ pub fn fuse(estimates: &[Zonotope], options: &FusionOptions) -> Result<Fusion> {
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .unwrap_or((0, f64::INFINITY));
     let pick = |i: usize, combined_f_radius: f64| Fusion {
-        set: estimates[i].clone(),
+        set: (*estimates[i]).clone(),
         from: FusedFrom::Input(i),
         position_area: areas[i],
         combined_f_radius,
@@ -159,7 +163,7 @@ pub fn position_area(z: &Zonotope) -> Result<f64> {
 }
 
 /// <sum W_i c_i, [W_1 G_1, ..., W_n G_n]> with W_i = (sum_j P_j^-1)^-1 P_i^-1.
-fn matrix_weighted(estimates: &[Zonotope], epsilon: f64) -> Result<Zonotope> {
+fn matrix_weighted(estimates: &[&Zonotope], epsilon: f64) -> Result<Zonotope> {
     check_finite([epsilon].iter(), "fusion epsilon")?;
     if epsilon <= 0.0 {
         return Err(EstimatorError::InvalidParameter {
@@ -202,7 +206,7 @@ fn regularised_p(g: &DMatrix<f64>, epsilon: f64) -> DMatrix<f64> {
 }
 
 /// The weights W_i = (sum_j P_j^-1)^-1 P_i^-1 in any dimension.
-fn weights_general(estimates: &[Zonotope], epsilon: f64) -> Result<Vec<DMatrix<f64>>> {
+fn weights_general(estimates: &[&Zonotope], epsilon: f64) -> Result<Vec<DMatrix<f64>>> {
     let n = estimates[0].dim();
     let mut infos = Vec::with_capacity(estimates.len());
     let mut sum = DMatrix::zeros(n, n);
@@ -225,14 +229,14 @@ fn weights_general(estimates: &[Zonotope], epsilon: f64) -> Result<Vec<DMatrix<f
 
 /// [`matrix_weighted`] for the 3-D state on fixed-size matrices (the hot path): the weights
 /// stay 3 x 3 and each generator is mapped as one 3-vector.
-fn matrix_weighted_3d(estimates: &[Zonotope], epsilon: f64) -> Result<Zonotope> {
+fn matrix_weighted_3d(estimates: &[&Zonotope], epsilon: f64) -> Result<Zonotope> {
     let mut weights = weights_3d(estimates, epsilon)?;
     // Make sum W_i = I hold to rounding: the last weight takes up the residual.
     let last = weights.len() - 1;
     weights[last] = weights[..last]
         .iter()
         .fold(Matrix3::identity(), |acc, w| acc - w);
-    let e: usize = estimates.iter().map(Zonotope::num_generators).sum();
+    let e: usize = estimates.iter().map(|z| z.num_generators()).sum();
     let mut c = Vector3::zeros();
     let mut g = DMatrix::zeros(3, e);
     let mut dst = g.as_mut_slice().chunks_exact_mut(3);
@@ -248,7 +252,7 @@ fn matrix_weighted_3d(estimates: &[Zonotope], epsilon: f64) -> Result<Zonotope> 
 }
 
 /// The weights W_i = (sum_j P_j^-1)^-1 P_i^-1 for the 3-D state on fixed-size matrices.
-fn weights_3d(estimates: &[Zonotope], epsilon: f64) -> Result<Vec<Matrix3<f64>>> {
+fn weights_3d(estimates: &[&Zonotope], epsilon: f64) -> Result<Vec<Matrix3<f64>>> {
     let mut infos = Vec::with_capacity(estimates.len());
     let mut sum = Matrix3::zeros();
     for z in estimates {
@@ -277,7 +281,7 @@ fn weights_3d(estimates: &[Zonotope], epsilon: f64) -> Result<Vec<Matrix3<f64>>>
 }
 
 /// <sum w_i c_i, [w_1 G_1, ..., w_n G_n]> with w_i = (1 / ||G_i||_F^2) / sum_j (1 / ||G_j||_F^2).
-fn scalar_weighted(estimates: &[Zonotope]) -> Result<Zonotope> {
+fn scalar_weighted(estimates: &[&Zonotope]) -> Result<Zonotope> {
     let raw: Vec<f64> = estimates
         .iter()
         .map(|z| 1.0 / z.f_radius().powi(2))
@@ -292,9 +296,9 @@ fn scalar_weighted(estimates: &[Zonotope]) -> Result<Zonotope> {
 }
 
 /// <sum_i M_i c_i, [M_1 G_1, ..., M_n G_n]> for the linear maps `apply(i, x, out)`: out = M_i x.
-fn combine(estimates: &[Zonotope], apply: impl Fn(usize, &[f64], &mut [f64])) -> Result<Zonotope> {
+fn combine(estimates: &[&Zonotope], apply: impl Fn(usize, &[f64], &mut [f64])) -> Result<Zonotope> {
     let n = estimates[0].dim();
-    let e: usize = estimates.iter().map(Zonotope::num_generators).sum();
+    let e: usize = estimates.iter().map(|z| z.num_generators()).sum();
     let mut c = DVector::zeros(n);
     let mut g = DMatrix::zeros(n, e);
     let mut mapped = vec![0.0; n];
@@ -394,8 +398,8 @@ mod tests {
             &[&[0.5, 0.0, 0.0], &[0.3, 2.0, 0.0], &[0.0, 0.0, 0.4]],
         )
         .unwrap();
-        let fast = weights_3d(&[a.clone(), b.clone()], 1e-9).unwrap();
-        let general = weights_general(&[a, b], 1e-9).unwrap();
+        let fast = weights_3d(&[&a, &b], 1e-9).unwrap();
+        let general = weights_general(&[&a, &b], 1e-9).unwrap();
         for (f, g) in fast.iter().zip(&general) {
             assert!((DMatrix::from_column_slice(3, 3, f.as_slice()) - g).amax() < 1e-12);
         }
@@ -419,6 +423,7 @@ mod tests {
                 .unwrap()
             })
             .collect();
+        let sets: Vec<&Zonotope> = sets.iter().collect();
         let fast = matrix_weighted_3d(&sets, 1e-6).unwrap();
         let mut weights = weights_general(&sets, 1e-6).unwrap();
         weights[2] = DMatrix::identity(3, 3) - &weights[0] - &weights[1];
@@ -445,7 +450,7 @@ mod tests {
 
     #[test]
     fn bad_inputs_are_errors() {
-        assert!(fuse(&[], &FusionOptions::default()).is_err());
+        assert!(fuse::<Zonotope>(&[], &FusionOptions::default()).is_err());
         let one = Zonotope::from_box(dvector![0.0], &dvector![1.0]).unwrap();
         assert!(fuse(&[one.clone(), one], &FusionOptions::default()).is_err());
         let a = rect(0.0, 0.0, 1.0, 1.0);

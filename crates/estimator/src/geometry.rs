@@ -76,9 +76,11 @@ impl Zonotope {
         let mut merged: Vec<[f64; 2]> = Vec::with_capacity(gens.len());
         for g in gens {
             if let Some(last) = merged.last_mut() {
+                // |cross| <= 1e-12 |last| |g|, squared (no square roots).
                 let cross = last[0] * g[1] - last[1] * g[0];
-                let scale = (last[0].hypot(last[1])) * g[0].hypot(g[1]);
-                if cross.abs() <= 1e-12 * scale {
+                let norms_squared =
+                    (last[0] * last[0] + last[1] * last[1]) * (g[0] * g[0] + g[1] * g[1]);
+                if cross * cross <= 1e-24 * norms_squared {
                     last[0] += g[0];
                     last[1] += g[1];
                     continue;

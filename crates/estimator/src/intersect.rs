@@ -5,6 +5,8 @@
 //! (an LP: facet enumeration for few generators in 2-D and 3-D, otherwise the dual simplex of
 //! the private `simplex` module, clarabel as its fallback). Cheap pre-checks answer the clear cases.
 
+use std::borrow::Borrow;
+
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
 use crate::error::{check_dim, EstimatorError, Result};
@@ -166,8 +168,9 @@ fn separated(margin: f64, decided_by: Decision) -> Intersection {
 /// may miss all together (three strips of a triangle): what a group of estimates that each
 /// meet the others, one of them wrong, looks like. As for two sets, bounds that straddle the
 /// limit answer "intersect".
-pub fn all_intersect(sets: &[Zonotope]) -> Result<bool> {
-    match sets {
+pub fn all_intersect<Z: Borrow<Zonotope>>(sets: &[Z]) -> Result<bool> {
+    let sets: Vec<&Zonotope> = sets.iter().map(Borrow::borrow).collect();
+    match &sets[..] {
         [] => Err(EstimatorError::Empty {
             what: "all_intersect",
         }),
@@ -179,11 +182,10 @@ pub fn all_intersect(sets: &[Zonotope]) -> Result<bool> {
                 check_dim("all_intersect", n, z.dim())?;
             }
             // Cheap and sufficient for "no": some pair misses.
-            for (i, a) in sets.iter().enumerate() {
-                for b in &sets[i + 1..] {
-                    if a.interval_hull().is_disjoint(&b.interval_hull()) {
-                        return Ok(false);
-                    }
+            let hulls: Vec<_> = sets.iter().map(|z| z.interval_hull()).collect();
+            for (i, a) in hulls.iter().enumerate() {
+                if hulls[i + 1..].iter().any(|b| a.is_disjoint(b)) {
+                    return Ok(false);
                 }
             }
             let columns: usize = sets.iter().map(|z| z.generators().ncols()).sum();
@@ -374,7 +376,7 @@ mod tests {
             all_intersect(&around[..2]).unwrap(),
             intersects(&around[0], &around[1]).unwrap().intersects
         );
-        assert!(all_intersect(&[]).is_err());
+        assert!(all_intersect::<Zonotope>(&[]).is_err());
     }
 
     #[test]

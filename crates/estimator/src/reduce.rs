@@ -28,15 +28,17 @@ impl Zonotope {
         // and equal scores by column index (a total order, so the kept set is deterministic):
         // the score's bits complemented (a non-negative float orders as its bits) above the
         // index.
-        let mut keys: Vec<u128> = columns()
-            .enumerate()
-            .filter(|(_, c)| c.iter().any(|v| *v != 0.0))
-            .map(|(j, c)| {
-                let l1: f64 = c.iter().map(|v| v.abs()).sum();
-                let inf = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                (u128::from(!(l1 - inf).to_bits()) << 64) | j as u128
-            })
-            .collect();
+        let mut keys: Vec<u128> = Vec::with_capacity(g.ncols());
+        keys.extend(
+            columns()
+                .enumerate()
+                .filter(|(_, c)| c.iter().any(|v| *v != 0.0))
+                .map(|(j, c)| {
+                    let l1: f64 = c.iter().map(|v| v.abs()).sum();
+                    let inf = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                    (u128::from(!(l1 - inf).to_bits()) << 64) | j as u128
+                }),
+        );
         let column_of = |key: u128| key as u64 as usize;
         let max_gens = order * n;
         if keys.len() <= max_gens {

@@ -7,7 +7,6 @@
 
 use base64::Engine;
 use serde::Serialize;
-use serde_json::value::RawValue;
 use v2xgw_codec::its_client::{message_type, to_its_client, Unsupported, CAM_SCHEMA_VERSION};
 use v2xgw_codec::ItsMessage;
 use v2xgw_frames::geodesy::{Geodetic, LocalTangentFrame};
@@ -22,7 +21,8 @@ pub const FUSED_MESSAGE_TYPE: &str = "fused";
 /// Version of the fused envelope's format (`docs/mqtt-fused.schema.json`).
 pub const FUSED_VERSION: &str = "1.0.0";
 
-/// One fused road user as published.
+/// One fused road user as published: these fields, then `message`, the very text of the
+/// object's NDJSON line (`docs/fused-object.schema.json`; [`FusedEnvelope::json`]).
 #[derive(Debug, Serialize)]
 pub struct FusedEnvelope<'a> {
     /// Always [`FUSED_MESSAGE_TYPE`].
@@ -37,20 +37,11 @@ pub struct FusedEnvelope<'a> {
     pub origin: Geodetic,
     /// The centre of the occupancy set, on the origin's tangent plane.
     pub position: Geodetic,
-    /// The fused road user, the very text of its NDJSON line
-    /// (`docs/fused-object.schema.json`).
-    pub message: &'a RawValue,
 }
 
 impl<'a> FusedEnvelope<'a> {
-    /// The envelope of `object`, whose JSON is `json`, from `source_uuid`, its sets in
-    /// `frame`.
-    pub fn new(
-        object: &FusedObject,
-        json: &'a RawValue,
-        source_uuid: &'a str,
-        frame: &LocalTangentFrame,
-    ) -> Self {
+    /// The envelope of `object` from `source_uuid`, its sets in `frame`.
+    pub fn new(object: &FusedObject, source_uuid: &'a str, frame: &LocalTangentFrame) -> Self {
         let centre = &object.occupancy_enu.centre;
         let east_north_up = nalgebra::Vector3::new(
             centre.first().copied().unwrap_or_default(),
@@ -64,8 +55,20 @@ impl<'a> FusedEnvelope<'a> {
             version: FUSED_VERSION,
             origin: frame.origin(),
             position: frame.geodetic_from_enu(&east_north_up),
-            message: json,
         }
+    }
+
+    /// The envelope's JSON with `message_json`, the object's own JSON
+    /// ([`crate::outputs::object_json`]), as its last member `message`: the object is
+    /// serialised once for every output, and its text is not parsed again to be embedded.
+    pub fn json(&self, message_json: &str) -> String {
+        let mut json = crate::outputs::json_text(self);
+        // A struct serialises as one JSON object: its closing brace ends the text.
+        json.pop();
+        json.push_str(",\"message\":");
+        json.push_str(message_json);
+        json.push('}');
+        json
     }
 }
 

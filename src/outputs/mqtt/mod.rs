@@ -24,7 +24,6 @@ use rumqttc::v5::mqttbytes::v5::{Filter, Packet};
 use rumqttc::v5::mqttbytes::QoS;
 use rumqttc::v5::{AsyncClient, Event, EventLoop, MqttOptions, Request};
 use rumqttc::{Outgoing, TlsConfiguration, Transport};
-use serde_json::value::RawValue;
 use tokio::sync::watch;
 use tokio::task::JoinHandle;
 use tracing::{debug, info, warn};
@@ -131,10 +130,10 @@ impl MqttUplink {
 
     /// Queues `object`, whose JSON is `json` ([`crate::outputs::object_json`]), its sets in
     /// `frame`, for the broker; never waits.
-    pub fn publish_fused(&self, object: &FusedObject, json: &RawValue, frame: &LocalTangentFrame) {
-        let envelope = FusedEnvelope::new(object, json, &self.client_id, frame);
+    pub fn publish_fused(&self, object: &FusedObject, json: &str, frame: &LocalTangentFrame) {
+        let envelope = FusedEnvelope::new(object, &self.client_id, frame);
         let position = (envelope.position.lat_deg, envelope.position.lon_deg);
-        let json = json_text(&envelope);
+        let json = envelope.json(json);
         self.queue(FUSED_MESSAGE_TYPE, &self.client_id, Some(position), json);
     }
 

@@ -21,7 +21,7 @@ pub enum Consensus {
 }
 
 /// The consensus of a group's `sets`; `suspect[i]` says whether member `i`'s sender is.
-pub fn consensus(sets: &[Zonotope], suspect: &[bool]) -> Result<Consensus, String> {
+pub fn consensus(sets: &[&Zonotope], suspect: &[bool]) -> Result<Consensus, String> {
     if sets.len() <= 2 || all_intersect(sets).map_err(|e| e.to_string())? {
         return Ok(Consensus::All);
     }
@@ -41,15 +41,15 @@ pub fn consensus(sets: &[Zonotope], suspect: &[bool]) -> Result<Consensus, Strin
 }
 
 /// Every one of `sets` but the `i`-th.
-pub fn without(sets: &[Zonotope], i: usize) -> Vec<Zonotope> {
+pub fn without<'a>(sets: &[&'a Zonotope], i: usize) -> Vec<&'a Zonotope> {
     let mut rest = sets.to_vec();
     rest.remove(i);
     rest
 }
 
 /// The smallest box containing every one of `sets`.
-pub fn box_hull(sets: &[Zonotope]) -> Result<Zonotope, String> {
-    let hulls: Vec<_> = sets.iter().map(Zonotope::interval_hull).collect();
+pub fn box_hull(sets: &[&Zonotope]) -> Result<Zonotope, String> {
+    let hulls: Vec<_> = sets.iter().map(|z| z.interval_hull()).collect();
     let first = hulls.first().ok_or("box_hull of no set")?;
     let (mut lo, mut hi) = (first.lo.clone(), first.hi.clone());
     for h in &hulls[1..] {
@@ -84,7 +84,8 @@ mod tests {
 
     #[test]
     fn members_that_share_a_point_are_all_fused() {
-        let sets = three_and_a_wrong_one();
+        let owned = three_and_a_wrong_one();
+        let sets: Vec<&Zonotope> = owned.iter().collect();
         assert_eq!(consensus(&sets[..3], &[false; 3]), Ok(Consensus::All));
         // Two that meet are a consensus whatever else: there is no majority to leave one out.
         assert_eq!(consensus(&sets[2..], &[false; 2]), Ok(Consensus::All));
@@ -92,7 +93,8 @@ mod tests {
 
     #[test]
     fn a_member_that_misses_the_others_common_part_is_left_out_if_it_is_the_suspect() {
-        let sets = three_and_a_wrong_one();
+        let owned = three_and_a_wrong_one();
+        let sets: Vec<&Zonotope> = owned.iter().collect();
         // Without W the others agree; but without B, A, C and W also meet (at (-0.9, -0.3)),
         // and without C so do A, B and W: geometry alone cannot say which one is wrong.
         assert_eq!(consensus(&sets, &[false; 4]), Ok(Consensus::Hull));
@@ -109,7 +111,8 @@ mod tests {
 
     #[test]
     fn the_box_hull_contains_every_set() {
-        let sets = three_and_a_wrong_one();
+        let owned = three_and_a_wrong_one();
+        let sets: Vec<&Zonotope> = owned.iter().collect();
         let hull = box_hull(&sets).unwrap().interval_hull();
         assert_eq!(hull.lo, dvector![-1.21, -1.21]);
         assert_eq!(hull.hi, dvector![1.5, 1.5]);

@@ -124,7 +124,7 @@ pub fn fuse_tracks(
             .copied()
             .filter(|i| !ambiguous.contains(i))
             .collect();
-        let sets: Vec<Zonotope> = kept.iter().map(|&i| estimates[i].set.clone()).collect();
+        let sets: Vec<&Zonotope> = kept.iter().map(|&i| &estimates[i].set).collect();
         let suspects: Vec<bool> = kept.iter().map(|&i| suspect(&keys[i])).collect();
         let agreed = consensus(&sets, &suspects)?;
         // Only the one the others agreed without contradicts them (evidence against its
@@ -189,12 +189,15 @@ pub fn fuse_tracks(
         } else {
             0
         };
+        // A member's heading that is the common one already (the narrowest usually is) gives
+        // the first candidate again.
         let candidates = [(&fused_set, &heading)]
             .into_iter()
             .chain(
                 member_headings
                     .iter()
                     .take(members)
+                    .filter(|h| **h != heading)
                     .map(|h| (&fused_set, h)),
             )
             .chain(
